@@ -1,0 +1,48 @@
+"""Build every FMU of the project into build/fmus/.
+
+    python build.py              # all FMUs
+    python build.py VehicleDynamics
+
+Each FMU's variables come from the interface.toml beside its sources; see roadmu/fmi/.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from roadmu.fmi.c_fmu import build_c_fmu
+from roadmu.paths import FMU_DIR, REPO_ROOT
+
+VEHICLE_FMUS = REPO_ROOT / "vehicle_fmus"
+
+
+def _c_builder(name: str) -> Callable[[Path], Path]:
+    return lambda dest: build_c_fmu(VEHICLE_FMUS / name, dest)
+
+
+# Name -> function(dest_dir) -> fmu path, in build order.
+BUILDERS: dict[str, Callable[[Path], Path]] = {
+    "VehicleDynamics": _c_builder("VehicleDynamics"),
+    "EmptyC": _c_builder("EmptyC"),
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("names", nargs="*", help=f"FMUs to build (default: all of {', '.join(BUILDERS)})")
+    parser.add_argument("--dest", type=Path, default=FMU_DIR, help="output folder (default: %(default)s)")
+    args = parser.parse_args(argv)
+    unknown = [n for n in args.names if n not in BUILDERS]
+    if unknown:
+        parser.error(f"unknown FMU {', '.join(unknown)}; known: {', '.join(BUILDERS)}")
+    for name in args.names or BUILDERS:
+        path = BUILDERS[name](args.dest)
+        print(f"built {path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,145 @@
+"""An FMU's interface, read from its ``interface.toml``: the one place its variables are defined.
+
+Every FMU of the project keeps an ``interface.toml`` beside its sources. The build generates
+the modelDescription.xml from it (and, for C FMUs, the C variable table), so the names, units,
+start values and descriptions that importers see and the ones the code uses cannot drift apart.
+
+File format::
+
+    [model]
+    name = "VehicleDynamics"
+    description = "..."
+    start_time = 0.0          # DefaultExperiment
+    stop_time = 10.0
+    step_size = 0.001
+
+    [[variable]]
+    name = "p_demand"
+    type = "Real"             # Real | Integer | Boolean
+    causality = "input"       # input | output | parameter | local
+    variability = "continuous"  # optional; parameters default to "fixed"
+    unit = "bar"              # Real only, a name from roadmu.fmi.units
+    start = 0.0
+    min = 0.0                 # optional
+    max = 250.0               # optional
+    description = "..."
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from roadmu.fmi.units import UNITS
+
+VARIABLE_TYPES = ("Real", "Integer", "Boolean")
+CAUSALITIES = ("input", "output", "parameter", "local")
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMI scalar variable."""
+
+    name: str
+    type: str
+    causality: str
+    description: str
+    value_reference: int
+    start: float | int | bool | None = None
+    unit: str | None = None
+    min: float | None = None
+    max: float | None = None
+    variability: str = "continuous"
+
+    @property
+    def initial(self) -> str | None:
+        """The FMI 2 ``initial`` attribute the project uses for this variable."""
+        if self.causality in ("parameter", "input"):
+            return None  # FMI 2 default (exact) applies
+        return "calculated" if self.causality == "output" else "exact"
+
+
+@dataclass(frozen=True)
+class Interface:
+    """Model-level facts plus the ordered variable list of one FMU."""
+
+    name: str
+    description: str
+    variables: tuple[Variable, ...]
+    start_time: float = 0.0
+    stop_time: float = 10.0
+    step_size: float = 1e-3
+    extra: dict = field(default_factory=dict)
+
+    def by_causality(self, causality: str) -> list[Variable]:
+        return [v for v in self.variables if v.causality == causality]
+
+    def __getitem__(self, name: str) -> Variable:
+        for variable in self.variables:
+            if variable.name == name:
+                return variable
+        raise KeyError(f"{self.name} has no variable {name!r}")
+
+    @property
+    def names(self) -> list[str]:
+        return [v.name for v in self.variables]
+
+
+def load_interface(path: str | Path) -> Interface:
+    """Read and check an ``interface.toml``; raise ValueError naming the faulty entry."""
+    path = Path(path)
+    with path.open("rb") as stream:
+        data = tomllib.load(stream)
+    model = data.get("model", {})
+    if "name" not in model:
+        raise ValueError(f"{path}: [model] needs a name")
+    variables = []
+    seen = set()
+    for index, entry in enumerate(data.get("variable", [])):
+        name = entry.get("name")
+        where = f"{path}: variable #{index} ({name})"
+        if not name or name in seen:
+            raise ValueError(f"{where}: missing or duplicate name")
+        seen.add(name)
+        vtype = entry.get("type", "Real")
+        causality = entry.get("causality")
+        if vtype not in VARIABLE_TYPES:
+            raise ValueError(f"{where}: type must be one of {VARIABLE_TYPES}")
+        if causality not in CAUSALITIES:
+            raise ValueError(f"{where}: causality must be one of {CAUSALITIES}")
+        if not entry.get("description"):
+            raise ValueError(f"{where}: every variable needs a description")
+        unit = entry.get("unit")
+        if unit is not None and unit not in UNITS:
+            raise ValueError(f"{where}: unknown unit {unit!r}; add it to roadmu/fmi/units.py")
+        if vtype == "Real" and unit is None:
+            raise ValueError(f"{where}: Real variables need a unit ('1' if dimensionless)")
+        default_variability = "fixed" if causality == "parameter" else "continuous"
+        if vtype != "Real" and causality != "parameter":
+            default_variability = "discrete"
+        variables.append(
+            Variable(
+                name=name,
+                type=vtype,
+                causality=causality,
+                description=entry["description"],
+                value_reference=index,
+                start=entry.get("start"),
+                unit=unit,
+                min=entry.get("min"),
+                max=entry.get("max"),
+                variability=entry.get("variability", default_variability),
+            )
+        )
+    extra = {k: v for k, v in model.items() if k not in ("name", "description", "start_time", "stop_time",
+                                                         "step_size")}
+    return Interface(
+        name=model["name"],
+        description=model.get("description", ""),
+        variables=tuple(variables),
+        start_time=float(model.get("start_time", 0.0)),
+        stop_time=float(model.get("stop_time", 10.0)),
+        step_size=float(model.get("step_size", 1e-3)),
+        extra=extra,
+    )

@@ -1,0 +1,10 @@
+#ifndef EMPTYC_MODEL_H
+#define EMPTYC_MODEL_H
+
+#include "variables.h"
+
+typedef struct {
+    ModelVariables var;
+} ModelData;
+
+#endif
