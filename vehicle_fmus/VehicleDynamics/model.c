@@ -1,0 +1,329 @@
+/* VehicleDynamics: planar two-track vehicle for braking on roads of per-wheel friction.
+ *
+ * Body: longitudinal, lateral and yaw motion (3 DOF) in the body frame (x forward, y left,
+ * yaw positive counter-clockwise). Load transfer front/rear and left/right from the CG height,
+ * with a first-order pitch/roll lag (load_transfer_lag, 0 for quasi-static). Four wheel spins
+ * with inertia, Magic-Formula tyres shaped by the road mu (tyre.c), brake hydraulics and ABS
+ * (brakes.c), rear-wheel drive with torque and power limits, aerodynamic drag and rolling
+ * resistance. The road gives each wheel the friction at that wheel's own road position.
+ *
+ * Integration: fixed sub-steps of at most SUBSTEP seconds inside every communication step.
+ * The wheel spin is integrated semi-implicitly (the tyre's slip stiffness enters the step
+ * denominator), so the stiff wheel mode is stable at every speed; brake and rolling-resistance
+ * torques act as friction: they can stop a wheel and hold it locked but never spin it backwards.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "fmu_model.h"
+#include "tyre.h"
+
+#define GRAVITY 9.80665
+#define SUBSTEP 1.0e-4            /* [s] largest internal step */
+#define SLIP_MIN_SPEED 0.5        /* [m/s] slip denominators never fall below this */
+#define STANDSTILL_SPEED 0.02     /* [m/s] below this with no throttle the car is held at rest */
+#define WHEEL_ACCEL_FILTER 0.005  /* [s] time constant of the ABS wheel-acceleration signal */
+#define ROLL_SHARE_FRONT 0.55     /* share of the lateral load transfer taken by the front axle */
+
+static const int IS_FRONT[N_WHEELS] = {1, 1, 0, 0};
+static const int IS_LEFT[N_WHEELS] = {1, 0, 1, 0};
+
+/* ---------------------------------------------------------------- parameter checks */
+
+typedef struct {
+    const char *name;
+    double value;
+    double lower;
+    int lower_inclusive;
+} Bound;
+
+static fmi2Status check_bounds(const Bound *bounds, int n, const FmuLogger *log)
+{
+    fmi2Status status = fmi2OK;
+    int i;
+    for (i = 0; i < n; i++) {
+        double v = bounds[i].value;
+        int ok = bounds[i].lower_inclusive ? v >= bounds[i].lower : v > bounds[i].lower;
+        if (!isfinite(v) || !ok) {
+            fmu_log(log, fmi2Error, "logStatusError", "parameter %s = %g is invalid: it must be %s %g", bounds[i].name,
+                    v, bounds[i].lower_inclusive ? ">=" : ">", bounds[i].lower);
+            status = fmi2Error;
+        }
+    }
+    return status;
+}
+
+static fmi2Status check_parameters(const ModelVariables *v, const FmuLogger *log)
+{
+    const Bound bounds[] = {
+        {"v0", v->v0, 0.0, 1},
+        {"vehicle_mass", v->vehicle_mass, 0.0, 0},
+        {"wheel_radius", v->wheel_radius, 0.0, 0},
+        {"mu_left", v->mu_left, 0.0, 1},
+        {"mu_right", v->mu_right, 0.0, 1},
+        {"mu_left_after", v->mu_left_after, 0.0, 1},
+        {"mu_right_after", v->mu_right_after, 0.0, 1},
+        {"x_jump", v->x_jump, -INFINITY, 0},
+        {"mass_error", v->mass_error, -1.0, 0},
+        {"noise_vx", v->noise_vx, 0.0, 1},
+        {"noise_omega", v->noise_omega, 0.0, 1},
+        {"noise_p", v->noise_p, 0.0, 1},
+        {"wheelbase", v->wheelbase, 0.0, 0},
+        {"cg_to_front", v->cg_to_front, 0.0, 0},
+        {"cg_height", v->cg_height, 0.0, 1},
+        {"track_width", v->track_width, 0.0, 0},
+        {"yaw_inertia", v->yaw_inertia, 0.0, 0},
+        {"wheel_inertia", v->wheel_inertia, 0.0, 0},
+        {"load_transfer_lag", v->load_transfer_lag, 0.0, 1},
+        {"brake_gain_front", v->brake_gain_front, 0.0, 1},
+        {"brake_gain_rear", v->brake_gain_rear, 0.0, 1},
+        {"brake_lag", v->brake_lag, 0.0, 1},
+        {"brake_build_rate", v->brake_build_rate, 0.0, 0},
+        {"brake_dump_rate", v->brake_dump_rate, 0.0, 0},
+        {"abs_slip_dump", v->abs_slip_dump, 0.0, 0},
+        {"abs_wheel_decel", v->abs_wheel_decel, 0.0, 0},
+        {"abs_reapply_rate", v->abs_reapply_rate, 0.0, 0},
+        {"drive_torque_max", v->drive_torque_max, 0.0, 1},
+        {"drive_power_max", v->drive_power_max, 0.0, 1},
+        {"drag_area", v->drag_area, 0.0, 1},
+        {"rolling_resistance", v->rolling_resistance, 0.0, 1},
+        {"cornering_stiffness_ratio", v->cornering_stiffness_ratio, 0.0, 0},
+    };
+    fmi2Status status = check_bounds(bounds, (int)(sizeof bounds / sizeof bounds[0]), log);
+    if (status == fmi2OK && v->cg_to_front >= v->wheelbase) {
+        fmu_log(log, fmi2Error, "logStatusError", "parameter cg_to_front = %g must be smaller than wheelbase = %g",
+                v->cg_to_front, v->wheelbase);
+        status = fmi2Error;
+    }
+    return status;
+}
+
+/* ---------------------------------------------------------------- geometry and road */
+
+static void wheel_position(const ModelVariables *v, int i, double *lx, double *ly)
+{
+    *lx = IS_FRONT[i] ? v->cg_to_front : v->cg_to_front - v->wheelbase;
+    *ly = IS_LEFT[i] ? 0.5 * v->track_width : -0.5 * v->track_width;
+}
+
+static double road_mu(const ModelVariables *v, int left, double road_x)
+{
+    if (road_x < v->x_jump) return left ? v->mu_left : v->mu_right;
+    return left ? v->mu_left_after : v->mu_right_after;
+}
+
+static void update_road(const ModelVariables *v, VehicleState *s)
+{
+    int i;
+    double lx, ly;
+    for (i = 0; i < N_WHEELS; i++) {
+        wheel_position(v, i, &lx, &ly);
+        s->mu[i] = road_mu(v, IS_LEFT[i], s->x + cos(s->heading) * lx - sin(s->heading) * ly);
+    }
+}
+
+/* Static plus transferred normal load of each wheel [N]. */
+static void normal_loads(const ModelVariables *v, const VehicleState *s, double load[N_WHEELS])
+{
+    double m = v->vehicle_mass, L = v->wheelbase, h = v->cg_height;
+    double b = L - v->cg_to_front;
+    double axle_front = m * (GRAVITY * b - s->ax_lagged * h) / L;
+    double axle_rear = m * (GRAVITY * v->cg_to_front + s->ax_lagged * h) / L;
+    double lateral = m * s->ay_lagged * h / v->track_width; /* ay > 0 (turning left) loads the right wheels */
+    int i;
+    load[0] = 0.5 * axle_front - ROLL_SHARE_FRONT * lateral;
+    load[1] = 0.5 * axle_front + ROLL_SHARE_FRONT * lateral;
+    load[2] = 0.5 * axle_rear - (1.0 - ROLL_SHARE_FRONT) * lateral;
+    load[3] = 0.5 * axle_rear + (1.0 - ROLL_SHARE_FRONT) * lateral;
+    for (i = 0; i < N_WHEELS; i++)
+        if (load[i] < 0.0) load[i] = 0.0;
+}
+
+/* ---------------------------------------------------------------- one sub-step */
+
+static double drive_torque_per_wheel(const ModelVariables *v, const VehicleState *s)
+{
+    double omega_axle = 0.5 * (s->omega[2] + s->omega[3]);
+    double torque = v->drive_torque_max;
+    if (omega_axle > 1e-3 && v->drive_power_max / omega_axle < torque) torque = v->drive_power_max / omega_axle;
+    return 0.5 * v->throttle * torque;
+}
+
+static void substep(ModelData *model, double dt)
+{
+    const ModelVariables *v = &model->var;
+    VehicleState *s = &model->state;
+    const double R = v->wheel_radius, J = v->wheel_inertia, m = v->vehicle_mass;
+    const BrakeConfig brake_config = {v->brake_lag,     v->brake_build_rate, v->brake_dump_rate, v->abs_enabled,
+                                      v->abs_slip_dump, v->abs_wheel_decel,  v->abs_reapply_rate};
+    double load[N_WHEELS];
+    double force_x = 0.0, force_y = 0.0, moment_z = 0.0;
+    double drive = drive_torque_per_wheel(v, s);
+    double cos_steer = cos(v->steer), sin_steer = sin(v->steer);
+    double drag, prev_vx;
+    int i;
+
+    update_road(v, s);
+    normal_loads(v, s, load);
+
+    for (i = 0; i < N_WHEELS; i++) {
+        double lx, ly, vx_w, vy_w, vx_t, vy_t, v_den, kappa, tan_alpha, fx, fy, fx_body, fy_body;
+        double stiffness, denominator, free_omega, friction_impulse, resisting_torque, omega_old;
+        double drive_i = IS_FRONT[i] ? 0.0 : drive;
+        TyreCurve curve = tyre_curve_for_mu(s->mu[i]);
+        WheelSignals signals;
+
+        wheel_position(v, i, &lx, &ly);
+        vx_w = s->vx - s->yaw_rate * ly;
+        vy_w = s->vy + s->yaw_rate * lx;
+        if (IS_FRONT[i]) { /* into the steered wheel's frame */
+            vx_t = vx_w * cos_steer + vy_w * sin_steer;
+            vy_t = -vx_w * sin_steer + vy_w * cos_steer;
+        } else {
+            vx_t = vx_w;
+            vy_t = vy_w;
+        }
+        v_den = fabs(vx_t) > SLIP_MIN_SPEED ? fabs(vx_t) : SLIP_MIN_SPEED;
+        kappa = (s->omega[i] * R - vx_t) / v_den;
+        tan_alpha = vy_t / v_den;
+        tyre_forces(&curve, load[i], kappa, tan_alpha, v->cornering_stiffness_ratio, &fx, &fy);
+        s->slip[i] = -kappa;
+
+        signals.slip = -kappa;
+        signals.wheel_accel = s->wheel_accel[i];
+        signals.vehicle_accel = s->ax;
+        signals.speed = fabs(vx_t);
+        brake_step(&brake_config, &s->brake[i], v->p_demand, &signals, dt);
+
+        /* Wheel spin, semi-implicit in the tyre's initial slip stiffness B*C*D*Fz. */
+        stiffness = curve.stiffness * curve.shape * curve.peak * load[i];
+        denominator = 1.0 + dt * stiffness * R * R / (J * v_den);
+        resisting_torque = (IS_FRONT[i] ? v->brake_gain_front : v->brake_gain_rear) * s->brake[i].pressure +
+                           v->rolling_resistance * load[i] * R;
+        omega_old = s->omega[i];
+        free_omega = omega_old + dt * (drive_i - fx * R) / (J * denominator);
+        friction_impulse = dt * resisting_torque / (J * denominator);
+        if (fabs(free_omega) <= friction_impulse)
+            s->omega[i] = 0.0; /* brake holds the wheel (static friction) */
+        else
+            s->omega[i] = free_omega - (free_omega > 0.0 ? friction_impulse : -friction_impulse);
+        s->wheel_accel[i] += (dt / (WHEEL_ACCEL_FILTER + dt)) * ((s->omega[i] - omega_old) * R / dt - s->wheel_accel[i]);
+
+        if (IS_FRONT[i]) {
+            fx_body = fx * cos_steer - fy * sin_steer;
+            fy_body = fx * sin_steer + fy * cos_steer;
+        } else {
+            fx_body = fx;
+            fy_body = fy;
+        }
+        force_x += fx_body;
+        force_y += fy_body;
+        moment_z += lx * fy_body - ly * fx_body;
+    }
+
+    drag = v->drag_area * s->vx * fabs(s->vx);
+    s->ax = (force_x - drag) / m;
+    s->ay = force_y / m;
+
+    prev_vx = s->vx;
+    s->vx += dt * (s->ax + s->yaw_rate * s->vy);
+    s->vy += dt * (s->ay - s->yaw_rate * s->vx);
+    s->yaw_rate += dt * moment_z / v->yaw_inertia;
+    if (prev_vx >= 0.0 && s->vx < 0.0) s->vx = 0.0; /* braking forces stop the car, they do not reverse it */
+    if (s->vx < STANDSTILL_SPEED && v->throttle <= 0.0) {
+        s->vx = 0.0;
+        s->vy = 0.0;
+        s->yaw_rate = 0.0;
+        s->ax = 0.0;
+        s->ay = 0.0;
+        for (i = 0; i < N_WHEELS; i++) s->omega[i] = 0.0;
+    }
+    s->heading += dt * s->yaw_rate;
+    s->x += dt * (s->vx * cos(s->heading) - s->vy * sin(s->heading));
+    s->y += dt * (s->vx * sin(s->heading) + s->vy * cos(s->heading));
+
+    if (v->load_transfer_lag > 0.0) {
+        double w = dt / (v->load_transfer_lag + dt);
+        s->ax_lagged += w * (s->ax - s->ax_lagged);
+        s->ay_lagged += w * (s->ay - s->ay_lagged);
+    } else {
+        s->ax_lagged = s->ax;
+        s->ay_lagged = s->ay;
+    }
+}
+
+/* ---------------------------------------------------------------- outputs */
+
+static double measured(NoiseSource *noise, double value, double sigma)
+{
+    double sample = sigma > 0.0 ? value + sigma * noise_gaussian(noise) : value;
+    return sample > 0.0 ? sample : 0.0; /* speed and pressure sensors report magnitudes */
+}
+
+static void write_outputs(ModelData *model)
+{
+    ModelVariables *v = &model->var;
+    const VehicleState *s = &model->state;
+    double *omega_out[N_WHEELS] = {&v->omega_fl, &v->omega_fr, &v->omega_rl, &v->omega_rr};
+    double *p_out[N_WHEELS] = {&v->p_fl, &v->p_fr, &v->p_rl, &v->p_rr};
+    double *mu_out[N_WHEELS] = {&v->mu_fl, &v->mu_fr, &v->mu_rl, &v->mu_rr};
+    double *slip_out[N_WHEELS] = {&v->slip_fl, &v->slip_fr, &v->slip_rl, &v->slip_rr};
+    int i, abs_active = 0;
+
+    v->vx = measured(&model->noise, s->vx, v->noise_vx);
+    v->vx_true = s->vx;
+    for (i = 0; i < N_WHEELS; i++) {
+        *omega_out[i] = measured(&model->noise, s->omega[i], v->noise_omega);
+        *p_out[i] = measured(&model->noise, s->brake[i].pressure, v->noise_p);
+        *mu_out[i] = s->mu[i];
+        *slip_out[i] = s->slip[i];
+        if (s->brake[i].phase != ABS_OFF) abs_active = 1;
+    }
+    v->abs_active = abs_active;
+    v->mass = v->vehicle_mass * (1.0 + v->mass_error);
+    v->ax = s->ax;
+    v->ay = s->ay;
+    v->yaw_rate = s->yaw_rate;
+    v->x = s->x;
+    v->y = s->y;
+}
+
+/* ---------------------------------------------------------------- fmu_model.h */
+
+void model_reset(ModelData *model)
+{
+    memset(model, 0, sizeof *model);
+    set_start_values(&model->var);
+}
+
+fmi2Status model_initialize(ModelData *model, const FmuLogger *log)
+{
+    ModelVariables *v = &model->var;
+    VehicleState *s = &model->state;
+    int i;
+    if (check_parameters(v, log) != fmi2OK) return fmi2Error;
+    memset(s, 0, sizeof *s);
+    s->vx = v->v0;
+    for (i = 0; i < N_WHEELS; i++) s->omega[i] = v->v0 / v->wheel_radius;
+    update_road(v, s);
+    noise_seed(&model->noise, v->noise_seed);
+    write_outputs(model);
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(ModelData *model, double time, double step, const FmuLogger *log)
+{
+    int n = (int)ceil(step / SUBSTEP - 1e-9);
+    double dt;
+    int k;
+    (void)time;
+    if (n < 1) n = 1;
+    dt = step / n;
+    for (k = 0; k < n; k++) substep(model, dt);
+    if (!isfinite(model->state.vx) || !isfinite(model->state.yaw_rate) || !isfinite(model->state.omega[0])) {
+        fmu_log(log, fmi2Error, "logStatusError", "the vehicle state became non-finite at t = %g s", time + step);
+        return fmi2Error;
+    }
+    write_outputs(model);
+    return fmi2OK;
+}
