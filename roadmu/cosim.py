@@ -1,0 +1,385 @@
+"""Fixed-step co-simulation of FMI 2.0 Co-Simulation FMUs on fmpy's FMU2Slave.
+
+FMUs are connected by name: every input of an FMU whose name equals an output of an FMU earlier in
+the list gets that output's value at each communication point (the nearest earlier FMU wins); the
+remaining inputs take the run's external input signals of the same name (the driver inputs of a
+scenario) or, failing that, stay at their start values and are reported in ``unconnected_inputs``.
+
+The master is a Jacobi scheme: at communication point t every input is set from the outputs at t,
+then every FMU steps t -> t + step. A downstream FMU therefore sees exactly what it would see when
+replaying the recorded upstream outputs with ``fmpy.simulate_fmu(input=...)``.
+
+The result is one structured array: ``time`` [s], the external inputs, then every output of every
+FMU, in FMU order; an output whose name is already taken is prefixed ``<instance>.``.
+
+Made for many runs: a ``CoSimulation`` extracts and loads each FMU once, resolves value references
+once, and per run only instantiates, initialises and steps, with ctypes buffers reused across steps.
+Every FMI status is checked: a warning is logged, an error raises ``FmiError`` quoting the FMU's log.
+pythonfmu FMUs run inside this interpreter and share its sys.modules (see shared/TOOLCHAIN.md): run a
+co-simulation that holds one in a fresh process.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import shutil
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2Boolean,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2Integer,
+    fmi2Real,
+    fmi2ValueReference,
+)
+
+from roadmu.scenarios.catalogue import Scenario
+from roadmu.scenarios.signals import PiecewiseLinear, time_grid
+
+log = logging.getLogger(__name__)
+
+STATUS_LABELS = ("ok", "warning", "discard", "error", "fatal", "pending")
+# FMI type -> (ctypes value type, getter, setter, numpy dtype of the recorded column)
+_TYPES = {
+    "Real": (fmi2Real, "fmi2GetReal", "fmi2SetReal", np.float64),
+    "Integer": (fmi2Integer, "fmi2GetInteger", "fmi2SetInteger", np.int32),
+    "Boolean": (fmi2Boolean, "fmi2GetBoolean", "fmi2SetBoolean", np.bool_),
+}
+
+ParameterValue = float | int | bool
+
+
+class FmiError(RuntimeError):
+    """An FMI call returned error, fatal or discard; the message quotes the FMU's log."""
+
+
+@dataclass(frozen=True)
+class Component:
+    """One FMU of a co-simulation: its file, instance name (default: model name) and parameters."""
+
+    path: Path
+    name: str | None = None
+    parameters: Mapping[str, ParameterValue] = field(default_factory=dict)
+
+
+class _Group:
+    """Value references of one FMI type with a reusable ctypes value buffer and its numpy view."""
+
+    def __init__(self, ctype: type, vrs: Sequence[int]):
+        self.size = len(vrs)
+        self.vr = (fmi2ValueReference * self.size)(*vrs)
+        self.buffer = (ctype * self.size)()
+        self.view = np.ctypeslib.as_array(self.buffer) if self.size else np.zeros(0)
+
+
+class _Slave:
+    """One extracted and loaded FMU; instantiated afresh for every run."""
+
+    def __init__(self, component: Component, callbacks: fmi2CallbackFunctions):
+        self.path = Path(component.path)
+        if not self.path.exists():
+            raise FileNotFoundError(f"FMU not found: {self.path}")
+        md = read_model_description(str(self.path))
+        if md.coSimulation is None:
+            raise ValueError(f"{self.path.name} is not a Co-Simulation FMU")
+        self.name = component.name or md.modelName
+        self.parameters = dict(component.parameters)
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _TYPES]
+        self.inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in _TYPES]
+        self.unzipdir = extract(str(self.path))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
+        self.callbacks = callbacks
+        # The raw ctypes functions: fmpy's wrappers raise on errors but drop warnings and cost
+        # a Python call frame per FMI call.
+        self.raw = self.fmu._functions
+        self.out_groups = {t: _Group(_TYPES[t][0], [v.valueReference for v in self.outputs if v.type == t])
+                           for t in _TYPES}
+        self.out_groups = {t: g for t, g in self.out_groups.items() if g.size}
+        self.in_groups: dict[str, tuple[_Group, np.ndarray]] = {}
+
+    def output_names(self) -> list[str]:
+        return [v.name for t in self.out_groups for v in self.outputs if v.type == t]
+
+    def wire_inputs(self, sources: Mapping[str, int]) -> list[str]:
+        """Connect inputs to bus slots ``sources`` (name -> index); return the unconnected inputs."""
+        self.in_groups = {}
+        for t in _TYPES:
+            connected = [v for v in self.inputs if v.type == t and v.name in sources]
+            if connected:
+                group = _Group(_TYPES[t][0], [v.valueReference for v in connected])
+                self.in_groups[t] = (group, np.array([sources[v.name] for v in connected], dtype=np.intp))
+        return [v.name for v in self.inputs if v.name not in sources]
+
+    def check(self, status: int, function: str, time: float, messages: list[tuple[str, int, str]]) -> None:
+        if status == 0:
+            return
+        label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else f"status {status}"
+        if status == 1:
+            log.warning("%s: %s at t = %g s returned warning", self.name, function, time)
+            return
+        own = [f"  [{STATUS_LABELS[s] if 0 <= s < 6 else s}] {m}" for n, s, m in messages if n == self.name]
+        text = "\n".join(own[-20:]) or "  (the FMU logged nothing)"
+        raise FmiError(f"{self.name}: {function} at t = {time:g} s returned {label}; FMU log:\n{text}")
+
+    def instantiate(self, messages: list) -> None:
+        try:
+            self.fmu.instantiate(callbacks=self.callbacks, loggingOn=False)
+        except Exception as error:
+            self.fmu.component = None
+            own = "\n".join(f"  {m}" for n, _, m in messages if n == self.name)
+            own = own or "  (the FMU logged nothing)"
+            raise FmiError(f"{self.name}: fmi2Instantiate failed ({error}); FMU log:\n{own}") from None
+
+    def set_values(self, values: Mapping[str, ParameterValue], time: float, messages: list) -> None:
+        for name, value in values.items():
+            variable = self.variables.get(name)
+            if variable is None or variable.causality not in ("parameter", "input"):
+                raise ValueError(f"{self.name} has no parameter or input {name!r}")
+            ctype, _, setter, _ = _TYPES[variable.type]
+            vr = (fmi2ValueReference * 1)(variable.valueReference)
+            buffer = (ctype * 1)(value)
+            status = self.raw[setter](self.fmu.component, vr, 1, buffer)
+            self.check(status, f"{setter}({name})", time, messages)
+
+    def set_inputs(self, bus: np.ndarray, time: float, messages: list) -> None:
+        component = self.fmu.component
+        for t, (group, source) in self.in_groups.items():
+            if t == "Real":
+                np.take(bus, source, out=group.view)
+            else:
+                group.view[:] = bus[source]
+            setter = _TYPES[t][2]
+            status = self.raw[setter](component, group.vr, group.size, group.buffer)
+            if status:
+                self.check(status, setter, time, messages)
+
+    def get_outputs(self, bus: np.ndarray, offset: int, time: float, messages: list) -> None:
+        component = self.fmu.component
+        for t, group in self.out_groups.items():
+            getter = _TYPES[t][1]
+            status = self.raw[getter](component, group.vr, group.size, group.buffer)
+            if status:
+                self.check(status, getter, time, messages)
+            bus[offset:offset + group.size] = group.view
+            offset += group.size
+
+    def free_instance(self) -> None:
+        if self.fmu.component is not None:
+            self.raw["fmi2FreeInstance"](self.fmu.component)
+            self.fmu.component = None
+
+    def close(self) -> None:
+        self.free_instance()
+        self.fmu.freeLibrary()
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+class CoSimulation:
+    """A chain of FMUs connected by name, run at a fixed communication step.
+
+    ``fmus``: FMU paths or Components, upstream first. ``step``: communication step [s].
+    ``decimation``: record every n-th communication point (0, n, 2n, ... steps).
+    Use as a context manager, or call ``close()``.
+    """
+
+    def __init__(self, fmus: Sequence[str | Path | Component], step: float = 1e-3, decimation: int = 1):
+        if step <= 0:
+            raise ValueError(f"communication step must be positive, got {step}")
+        if decimation < 1:
+            raise ValueError(f"decimation must be a positive integer, got {decimation}")
+        self.step = float(step)
+        self.decimation = int(decimation)
+        self.messages: list[tuple[str, int, str]] = []
+        self._callbacks = self._make_callbacks()
+        self.slaves: list[_Slave] = []
+        try:
+            for fmu in fmus:
+                component = fmu if isinstance(fmu, Component) else Component(Path(fmu))
+                self.slaves.append(_Slave(component, self._callbacks))
+        except Exception:
+            self.close()
+            raise
+        names = [s.name for s in self.slaves]
+        if len(set(names)) != len(names):
+            raise ValueError(f"instance names must be unique, got {names}")
+        self.unconnected_inputs: dict[str, list[str]] = {}
+
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        from fmpy import calloc, free
+        from fmpy.logging import addLoggerProxy
+
+        def logger(component, instance_name, status, category, message):  # noqa: ARG001 (FMI signature)
+            name = instance_name.decode(errors="replace") if instance_name else "?"
+            text = message.decode(errors="replace") if message else ""
+            self.messages.append((name, status, text))
+            if len(self.messages) > 1000:
+                del self.messages[:500]
+            log.log(logging.WARNING if status >= 1 else logging.DEBUG, "%s [%s] %s", name,
+                    STATUS_LABELS[status] if 0 <= status < 6 else status, text)
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(callbacks))
+        return callbacks
+
+    def __enter__(self) -> CoSimulation:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Free every instance and library and remove the extracted FMUs."""
+        for slave in self.slaves:
+            slave.close()
+        self.slaves = []
+
+    def _layout(self, external: Sequence[str]) -> tuple[list[str], list[int], list[str]]:
+        """Wire every FMU; return (column names, bus offset of each FMU's outputs, column FMI types)."""
+        columns = list(external)
+        types = ["Real"] * len(external)
+        sources = {name: i for i, name in enumerate(external)}
+        offsets = []
+        self.unconnected_inputs = {}
+        upstream: dict[str, int] = {}
+        for slave in self.slaves:
+            # An upstream output overrides an external signal of the same name.
+            missing = slave.wire_inputs({**sources, **upstream})
+            if missing:
+                self.unconnected_inputs[slave.name] = missing
+            offsets.append(len(columns))
+            for name, t in ((v.name, v.type) for t in slave.out_groups for v in slave.outputs if v.type == t):
+                upstream[name] = len(columns)
+                columns.append(f"{slave.name}.{name}" if name in columns or name == "time" else name)
+                types.append(t)
+        return columns, offsets, types
+
+    def run(
+        self,
+        duration: float,
+        inputs: Mapping[str, PiecewiseLinear] | None = None,
+        parameters: Mapping[str, Mapping[str, ParameterValue]] | None = None,
+    ) -> np.ndarray:
+        """Simulate 0..duration [s]; return the recorded structured array (see the module doc).
+
+        ``inputs``: external input signals by input name. ``parameters``: per instance name,
+        parameter values applied on top of each Component's own.
+        """
+        inputs = dict(inputs or {})
+        parameters = dict(parameters or {})
+        unknown = set(parameters) - {s.name for s in self.slaves}
+        if unknown:
+            raise ValueError(f"parameters for unknown FMU instance(s) {sorted(unknown)}")
+        times = time_grid(duration, self.step)
+        n_steps = len(times) - 1
+        external = list(inputs)
+        columns, offsets, types = self._layout(external)
+        for name, missing in self.unconnected_inputs.items():
+            log.info("%s: unconnected inputs stay at their start values: %s", name, ", ".join(missing))
+        n_ext = len(external)
+        ext_values = np.column_stack([inputs[n](times) for n in external]) if external else None
+        bus = np.zeros(len(columns))
+        record_at = range(0, n_steps + 1, self.decimation)
+        record = np.empty((len(record_at), len(columns)))
+        messages = self.messages
+        messages.clear()
+        h = self.step
+        try:
+            if n_ext:
+                bus[:n_ext] = ext_values[0]
+            for slave, offset in zip(self.slaves, offsets, strict=True):
+                slave.instantiate(messages)
+                slave.check(slave.raw["fmi2SetupExperiment"](slave.fmu.component, 0, 0.0, 0.0, 1, times[-1]),
+                            "fmi2SetupExperiment", 0.0, messages)
+                slave.set_values({**slave.parameters, **parameters.get(slave.name, {})}, 0.0, messages)
+                slave.check(self._call(slave, "fmi2EnterInitializationMode"), "fmi2EnterInitializationMode",
+                            0.0, messages)
+                slave.set_inputs(bus, 0.0, messages)
+                slave.check(self._call(slave, "fmi2ExitInitializationMode"), "fmi2ExitInitializationMode",
+                            0.0, messages)
+                slave.get_outputs(bus, offset, 0.0, messages)
+            record[0] = bus
+            row = 1
+            slaves = list(zip(self.slaves, offsets, strict=True))
+            steppers = [(s, s.raw["fmi2DoStep"], s.fmu.component) for s in self.slaves]
+            for k in range(n_steps):
+                t = times[k]
+                for slave, _ in slaves:
+                    slave.set_inputs(bus, t, messages)
+                for slave, do_step, component in steppers:
+                    status = do_step(component, t, h, 1)
+                    if status:
+                        slave.check(status, "fmi2DoStep", t, messages)
+                t_next = times[k + 1]
+                for slave, offset in slaves:
+                    slave.get_outputs(bus, offset, t_next, messages)
+                if n_ext:
+                    bus[:n_ext] = ext_values[k + 1]
+                if (k + 1) % self.decimation == 0:
+                    record[row] = bus
+                    row += 1
+            for slave in self.slaves:
+                slave.check(self._call(slave, "fmi2Terminate"), "fmi2Terminate", times[-1], messages)
+        finally:
+            for slave in self.slaves:
+                slave.free_instance()
+        result = np.empty(len(record_at), dtype=[("time", np.float64)] +
+                          [(c, _TYPES[t][3]) for c, t in zip(columns, types, strict=True)])
+        result["time"] = times[::self.decimation]
+        for index, column in enumerate(columns):
+            result[column] = record[:, index]
+        return result
+
+    @staticmethod
+    def _call(slave: _Slave, function: str) -> int:
+        return slave.raw[function](slave.fmu.component)
+
+
+def write_csv(result: np.ndarray, path: str | Path) -> Path:
+    """Write a recorded result as CSV with a header row (booleans as 0/1)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    names = result.dtype.names
+    columns = [result[n].astype(np.float64) if result.dtype[n] == np.bool_ else result[n] for n in names]
+    formats = ["%.6f" if n == "time" else ("%d" if result.dtype[n].kind in "biu" else "%.9g") for n in names]
+    table = np.empty(len(result), dtype=[(n, np.float64) for n in names])
+    for n, c in zip(names, columns, strict=True):
+        table[n] = c
+    np.savetxt(path, np.column_stack([table[n] for n in names]), delimiter=",", header=",".join(names),
+               comments="", fmt=formats)
+    return path
+
+
+def read_csv(path: str | Path) -> np.ndarray:
+    """Read a CSV written by ``write_csv`` back into a structured float64 array."""
+    return np.genfromtxt(path, delimiter=",", names=True, deletechars="", dtype=np.float64)
+
+
+def simulate_scenario(
+    scenario: Scenario,
+    vehicle_fmu: str | Path,
+    downstream: Sequence[str | Path | Component] = (),
+    step: float = 1e-3,
+    decimation: int = 1,
+) -> np.ndarray:
+    """Run one scenario: the vehicle FMU with its parameters and driver inputs, plus downstream FMUs
+    (e.g. the friction estimator) connected by name. Returns the recorded structured array.
+
+    For many runs, keep one ``CoSimulation`` open and call ``run`` per scenario instead.
+    """
+    vehicle = Component(Path(vehicle_fmu), name="VehicleDynamics")
+    with CoSimulation([vehicle, *downstream], step=step, decimation=decimation) as cosim:
+        return cosim.run(scenario.duration, scenario.signals, {"VehicleDynamics": scenario.parameters})
