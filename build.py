@@ -31,7 +31,9 @@ BUILDERS: dict[str, Callable[[Path], Path]] = {
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("names", nargs="*", help=f"FMUs to build (default: all of {', '.join(BUILDERS)})")
     parser.add_argument("--dest", type=Path, default=FMU_DIR, help="output folder (default: %(default)s)")
     args = parser.parse_args(argv)

@@ -14,7 +14,9 @@ COMMAND_MODULES = [
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="roadmu", description="Open road-friction estimation with FMI co-simulation")
+    parser = argparse.ArgumentParser(
+        prog="roadmu", description="Open road-friction estimation with FMI co-simulation"
+    )
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module_name in COMMAND_MODULES:
         importlib.import_module(module_name).register(subparsers)

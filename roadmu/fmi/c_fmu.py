@@ -112,7 +112,7 @@ def build_c_fmu(
             if path.suffix in (".c", ".h"):
                 files[f"sources/{path.name}"] = path.read_bytes()
         files["sources/BUILD.txt"] = (
-            f"Compile with: gcc {' '.join(CFLAGS)} -DMODEL_GUID=\"{guid}\" -I. "
+            f"Compile with: gcc {' '.join(CFLAGS)} '-DMODEL_GUID=\"{guid}\"' -I. "
             f"{' '.join(source_names)} -o {name}.so -lm\n"
         ).encode()
         readme = model_dir / "readme.md"

@@ -27,9 +27,10 @@ File format::
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import tomllib
 
 from roadmu.fmi.units import UNITS
 
@@ -132,8 +133,11 @@ def load_interface(path: str | Path) -> Interface:
                 variability=entry.get("variability", default_variability),
             )
         )
-    extra = {k: v for k, v in model.items() if k not in ("name", "description", "start_time", "stop_time",
-                                                         "step_size")}
+    extra = {
+        k: v
+        for k, v in model.items()
+        if k not in ("name", "description", "start_time", "stop_time", "step_size")
+    }
     return Interface(
         name=model["name"],
         description=model.get("description", ""),
