@@ -1,0 +1,14 @@
+"""The road-friction estimator of the paper's section II (eq. 1-5), in pure numpy.
+
+Importable in the host as ``roadmu.estimator`` and packed into the FrictionEstimator FMU's resources
+as the top-level package ``roadmu_estimator``: modules here use relative imports and numpy only.
+
+Modules, one concern each:
+
+- :mod:`.inputs`    plausibility checks of the raw signals (bad-input handling)
+- :mod:`.features`  eq. 1-4: braking detection, window, circular buffers, batch ``compute_features``
+- :mod:`.network`   eq. 5: the 4-layer MLP, its ``.npz`` weight files with their normalisation maxima
+- :mod:`.road_class` road classes of the paper (ice, snow, asphalt) from a friction estimate
+- :mod:`.estimator` the whole per-step estimator the FMU wraps
+- :mod:`.state`     copyable state snapshots (FMU get/set state)
+"""

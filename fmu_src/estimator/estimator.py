@@ -1,0 +1,159 @@
+"""The whole per-step friction estimator that the FrictionEstimator FMU wraps (pure Python + numpy).
+
+Each :meth:`FrictionEstimator.step` checks the raw inputs (inputs.py), feeds the sanitised sample to
+the eq. 1-4 pre-processing (features.py) and, for the wheels whose features were refreshed, runs the
+eq. 5 network (network.py). Outputs, per wheel (fl, fr, rl, rr):
+
+- ``mu_hat`` [1]: the latest estimate, held outside the braking window; ``mu_default`` before the
+  first estimate of that wheel;
+- ``valid``: True while the estimate is backed by the current braking, i.e. a braking is in
+  progress, the wheel got an estimate since its onset, and the wheel's last ``buffer_length``
+  samples and its present sample are all usable;
+- ``road_class``: road_class.py coding of ``mu_hat`` (0 until the first estimate);
+
+and ``fault_code`` (inputs.py bits) for the present raw sample. Fault appearances, changes and
+clearances are queued as ``(level, text)`` messages, level "warning" or "info"; the FMU logs them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .features import FEATURE_NAMES, FeatureExtractor, FeatureParams, process_sample
+from .inputs import InputGuard, InputLimits, describe_faults
+from .network import Network, weights_path
+from .road_class import UNKNOWN, road_class
+from .state import restore, snapshot
+
+INPUT_SETS = (4, 5, 6)
+_MAX_QUEUED_MESSAGES = 100
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    """The estimator's parameters, one per FMU parameter (units in the field comments)."""
+
+    wheel_radius: float = 0.334  # m
+    input_set: int = 6  # the paper's 4-, 5- or 6-input classifier
+    buffer_length: int = 10  # the paper's N
+    sample_time: float = 0.01  # s
+    brake_pressure_threshold: float = 2.0  # bar
+    brake_release_time: float = 0.3  # s
+    mu_default: float = 0.9  # 1, mu_hat before a wheel's first estimate
+    pressure_max: float = 300.0  # bar, larger pressures are rejected as absurd
+
+    def __post_init__(self) -> None:
+        if self.input_set not in INPUT_SETS:
+            raise ValueError(f"input_set must be one of {INPUT_SETS}, got {self.input_set}")
+        if not math.isfinite(self.mu_default):
+            raise ValueError(f"mu_default must be finite, got {self.mu_default}")
+        self.feature_params()
+        self.input_limits()
+
+    def feature_params(self) -> FeatureParams:
+        return FeatureParams(
+            wheel_radius=self.wheel_radius,
+            buffer_length=int(self.buffer_length),
+            sample_time=self.sample_time,
+            brake_pressure_threshold=self.brake_pressure_threshold,
+            brake_release_time=self.brake_release_time,
+        )
+
+    def input_limits(self) -> InputLimits:
+        return InputLimits(
+            wheel_radius=self.wheel_radius,
+            pressure_max=self.pressure_max,
+            brake_pressure_threshold=self.brake_pressure_threshold,
+        )
+
+
+class FrictionEstimator:
+    """Per-wheel road-friction estimator: raw signals in, mu estimates, validity and classes out."""
+
+    STATE_FIELDS = ("mu_hat", "estimated", "road_class", "valid", "fault_code")
+
+    def __init__(self, params: EstimatorParams | None = None, weights: str | Path | None = None) -> None:
+        self.params = params or EstimatorParams()
+        self.network = Network.load(weights or weights_path(self.params.input_set))
+        expected = FEATURE_NAMES[: self.params.input_set]
+        if self.network.feature_names != expected:
+            raise ValueError(
+                f"weights expect features {self.network.feature_names}, input_set needs {expected}"
+            )
+        self.guard = InputGuard(self.params.input_limits())
+        self.extractor = FeatureExtractor(self.params.feature_params())
+        self.mu_hat = np.full(4, float(self.params.mu_default))
+        self.estimated = np.zeros(4, dtype=bool)
+        self.road_class = np.full(4, UNKNOWN, dtype=np.int64)
+        self.valid = np.zeros(4, dtype=bool)
+        self.fault_code = 0
+        self.messages: list[tuple[str, str]] = []
+
+    def step(self, t: float, vx: float, omega, pressure, mass: float) -> int:
+        """Process the raw inputs at time ``t`` [s]; return the fault code (0: inputs plausible).
+
+        vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg], wheels in the order fl, fr, rl, rr.
+        """
+        extractor = self.extractor
+        pushed = extractor.sample_index
+        sample = process_sample(self.guard, extractor, t, vx, omega, pressure, mass)
+        pushed = extractor.sample_index != pushed
+        if extractor.any_updated:
+            refreshed = extractor.updated
+            mu = self.network(extractor.features[:, : self.params.input_set])
+            self.mu_hat = np.where(refreshed, mu, self.mu_hat)
+            self.estimated = self.estimated | refreshed
+            self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
+        # Validity changes only with a new sample or a fault (present or just cleared).
+        if pushed or sample.fault_code or self.fault_code:
+            if extractor.braking:
+                n = extractor.params.buffer_length
+                usable = [
+                    ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)
+                ]
+                self.valid = extractor.published & np.array(usable)
+            else:
+                self.valid = np.zeros(4, dtype=bool)
+        if sample.fault_code != self.fault_code:
+            self._report(t, sample.fault_code, sample.problems)
+        return sample.fault_code
+
+    def _report(self, t: float, code: int, problems: list[str]) -> None:
+        if code:
+            text = (
+                f"t = {t:.6g} s: implausible input ({describe_faults(code)}: {'; '.join(problems)}); "
+                "affected wheels hold their estimate and are flagged not valid"
+            )
+            level = "warning"
+        else:
+            text = (
+                f"t = {t:.6g} s: inputs plausible again; estimates resume after "
+                f"{self.params.buffer_length} clean samples"
+            )
+            level = "info"
+        self.fault_code = code
+        if len(self.messages) < _MAX_QUEUED_MESSAGES:
+            self.messages.append((level, text))
+
+    def pop_messages(self) -> list[tuple[str, str]]:
+        """Return and clear the queued ``(level, text)`` messages."""
+        messages, self.messages = self.messages, []
+        return messages
+
+    def get_state(self) -> dict:
+        """A plain-data deep copy of everything that evolves (not the parameters or weights)."""
+        return {
+            "guard": self.guard.get_state(),
+            "extractor": self.extractor.get_state(),
+            "outputs": snapshot(self, self.STATE_FIELDS),
+        }
+
+    def set_state(self, data: dict) -> None:
+        self.guard.set_state(data["guard"])
+        self.extractor.set_state(data["extractor"])
+        restore(self, self.STATE_FIELDS, data["outputs"])
+        self.messages = []

@@ -1,0 +1,268 @@
+"""The paper's pre-processing (section II, eq. 1-4) as a streaming per-sample feature extractor.
+
+Per wheel i the features are, in this order (:data:`FEATURE_NAMES`, SI units in :data:`FEATURE_UNITS`):
+
+- ``V0``   [m/s]    vehicle speed captured at the braking onset;
+- ``dVx``  [m/s2]   eq. 1, mean gradient of vx over the buffer (negative while braking);
+- ``slip`` [1]      eq. 2, mean slip ratio ``(vx - omega_i*R) / vx`` over the buffer;
+- ``mass`` [kg]     the vehicle mass estimate;
+- ``P``    [bar]    eq. 3, mean brake pressure of the wheel over the buffer;
+- ``dP``   [bar/s]  eq. 4, mean pressure gradient of the wheel over the buffer.
+
+The paper's 4-, 5- and 6-input classifiers use the first 4, 5 or 6 of them.
+
+Choices where the paper is silent or self-contradictory:
+
+- **Eq. 2 and 3 as printed average sample-to-sample differences** ``(sigma_t - sigma_t-1)`` and
+  ``(P_t - P_t-1)``, which would make them copies of a gradient without the 1/dt and contradicts
+  the text ("average slip ratio", "average braking pressure"). Implemented: the *means of the
+  slip ratio and of the pressure* over the buffer, as the text says.
+- **Fixed sample period.** Samples enter the circular buffers on a grid of ``sample_time``
+  (default 10 ms, the ECU cycle) counted from the first call, whatever the caller's step: with a
+  1 ms communication step every 10th call pushes, with 20 ms every call does. Every gradient is
+  divided by the real elapsed time between the two buffered samples, so a constant deceleration
+  gives the same dVx for any step from 1 to 20 ms. Braking detection also runs on that grid.
+- **Buffers run continuously** (like an ECU's), N = ``buffer_length`` entries per signal; each
+  entry of a gradient buffer is ``(x_k - x_k-1) / (t_k - t_k-1)``. A wheel's features are only
+  published once its last N entries are all built from usable samples (see ``clean`` below).
+- **Braking onset**: the largest wheel pressure reaches ``brake_pressure_threshold`` (bar);
+  V0 is vx at that sample. **Braking end**: every pressure stays below the threshold for
+  ``brake_release_time``; the next onset re-arms the window with a new V0 (the accelerate/brake
+  cycles of the paper's Fig. 12-14), so ABS dumps shorter than that time do not restart braking.
+- **Window** of eq. 1-4: features are refreshed while braking and 0.2 km/h < vx < 0.99 V0 and
+  held otherwise (in particular below 0.2 km/h, at standstill).
+- **Slip ratio** denominator is ``max(|vx|, slip_speed_floor)`` and the ratio is clipped to
+  [-1, 1], so it stays finite near standstill (a locked wheel gives 1 above the floor).
+
+The extractor's state is explicit (:meth:`FeatureExtractor.get_state` / ``set_state``) so an FMU can
+save and restore it bit-identically. :func:`compute_features` runs exactly this streaming code over
+a whole recorded run: the training pipeline must use it, never re-implement the features.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .inputs import CheckedSample, InputGuard, InputLimits
+from .state import restore, snapshot
+
+FEATURE_NAMES = ("V0", "dVx", "slip", "mass", "P", "dP")
+FEATURE_UNITS = ("m/s", "m/s2", "1", "kg", "bar", "bar/s")
+V_STOP = 0.2 / 3.6  # m/s, eq. 1-4: below 0.2 km/h the features are held
+WINDOW_FRACTION = 0.99  # eq. 1-4: features only below 0.99 V0
+# Columns of the combined circular buffer: dVx, then slip, pressure and pressure gradient per wheel.
+_DVX, _SLIP, _P, _DP = 0, slice(1, 5), slice(5, 9), slice(9, 13)
+_GRID_TOLERANCE = 1e-6  # fraction of a sample period: absorbs rounding of the caller's time
+
+
+@dataclass(frozen=True)
+class FeatureParams:
+    """Parameters of the pre-processing (units in the field comments)."""
+
+    wheel_radius: float = 0.334  # m
+    buffer_length: int = 10  # the paper's N
+    sample_time: float = 0.01  # s, period of the buffer pushes
+    brake_pressure_threshold: float = 2.0  # bar
+    brake_release_time: float = 0.3  # s
+    slip_speed_floor: float = 0.5  # m/s
+
+    def __post_init__(self) -> None:
+        if int(self.buffer_length) != self.buffer_length or self.buffer_length < 2:
+            raise ValueError(f"buffer_length must be an integer >= 2, got {self.buffer_length}")
+        for name in ("wheel_radius", "sample_time", "brake_pressure_threshold", "slip_speed_floor"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {value}")
+        if not (math.isfinite(self.brake_release_time) and self.brake_release_time >= 0):
+            raise ValueError(f"brake_release_time must be >= 0, got {self.brake_release_time}")
+
+
+class FeatureExtractor:
+    """Streaming eq. 1-4 for the four wheels at once.
+
+    After each :meth:`update`: ``features`` [4, 6] holds the current (possibly held) features,
+    ``updated`` [4] says which wheels' features were refreshed by this call, ``braking`` whether a
+    braking is in progress and ``published`` [4] which wheels got features during it.
+    ``clean`` [4] counts the newest buffer entries per wheel built from usable samples only.
+    Scalars and short lists are plain Python (faster than numpy at this size).
+    """
+
+    STATE_FIELDS = (
+        "t0", "sample_index", "prev_t", "prev_vx", "prev_p", "prev_ok", "buffer", "head", "clean",
+        "braking", "v0", "release_since", "features", "published", "updated", "any_updated",
+    )  # fmt: skip
+
+    def __init__(self, params: FeatureParams | None = None) -> None:
+        self.params = params or FeatureParams()
+        n = int(self.params.buffer_length)
+        self.t0 = math.nan  # origin of the sample grid: time of the first update
+        self.sample_index = -1  # grid index of the last pushed sample
+        self.prev_t = math.nan
+        self.prev_vx = 0.0
+        self.prev_p = [0.0] * 4
+        self.prev_ok = [False] * 4
+        self.buffer = np.zeros((n, 13))
+        self.head = 0
+        self.clean = [0] * 4
+        self.braking = False
+        self.v0 = 0.0
+        self.release_since = math.nan
+        self.features = np.zeros((4, len(FEATURE_NAMES)))
+        self.published = np.zeros(4, dtype=bool)
+        self.updated = np.zeros(4, dtype=bool)
+        self.any_updated = False
+
+    def get_state(self) -> dict:
+        return snapshot(self, self.STATE_FIELDS)
+
+    def set_state(self, data: dict) -> None:
+        restore(self, self.STATE_FIELDS, data)
+
+    def update(self, t: float, vx: float, omega, pressure, mass: float, wheel_ok) -> bool:
+        """Feed one sanitised sample at time ``t`` [s]; return True if it entered the buffers.
+
+        vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg]; ``wheel_ok[4]`` marks the wheels
+        whose sample is usable (see :class:`~.inputs.InputGuard`).
+        """
+        params = self.params
+        if self.any_updated:
+            self.updated = np.zeros(4, dtype=bool)
+            self.any_updated = False
+        if self.t0 != self.t0:  # NaN: first call
+            self.t0 = t
+        k = math.floor((t - self.t0) / params.sample_time + _GRID_TOLERANCE)
+        if k <= self.sample_index:
+            return False
+        self.sample_index = k
+        self._push(t, vx, omega, pressure, wheel_ok)
+        self._track_braking(t, vx, pressure)
+        if self.braking and V_STOP < vx < WINDOW_FRACTION * self.v0:
+            n = params.buffer_length
+            ready = np.array([count >= n for count in self.clean])
+            if ready.any():
+                means = self.buffer.mean(axis=0)
+                features = self.features.copy()
+                features[ready, 0] = self.v0
+                features[ready, 1] = means[_DVX]
+                features[ready, 2] = means[_SLIP][ready]
+                features[ready, 3] = mass
+                features[ready, 4] = means[_P][ready]
+                features[ready, 5] = means[_DP][ready]
+                self.features = features
+                self.updated = ready
+                self.any_updated = True
+                self.published = self.published | ready
+        return True
+
+    def _push(self, t: float, vx: float, omega, pressure, wheel_ok) -> None:
+        # Plain Python on 13 numbers is faster than numpy calls on 4-element arrays.
+        params = self.params
+        dt = t - self.prev_t
+        has_prev = dt > 0  # False on the first push (prev_t is NaN)
+        radius = params.wheel_radius
+        scale = 1.0 / max(abs(vx), params.slip_speed_floor)
+        slip = [min(1.0, max(-1.0, (vx - w * radius) * scale)) for w in omega]
+        pressure = [float(p) for p in pressure]
+        if has_prev:
+            dvx = (vx - self.prev_vx) / dt
+            dp = [(p - q) / dt for p, q in zip(pressure, self.prev_p, strict=True)]
+        else:
+            dvx, dp = 0.0, [0.0] * 4
+        self.buffer[self.head] = [dvx, *slip, *pressure, *dp]
+        n = params.buffer_length
+        self.head = (self.head + 1) % n
+        # An entry is usable if this sample and (for the gradients) the previous one are.
+        ok = [bool(v) for v in wheel_ok]
+        self.clean = [
+            min(count + 1, n) if has_prev and now and before else 0
+            for count, now, before in zip(self.clean, ok, self.prev_ok, strict=True)
+        ]
+        self.prev_t, self.prev_vx, self.prev_p, self.prev_ok = t, vx, pressure, ok
+
+    def _track_braking(self, t: float, vx: float, pressure) -> None:
+        params = self.params
+        if max(pressure) >= params.brake_pressure_threshold:
+            self.release_since = math.nan
+            if not self.braking:
+                self.braking = True
+                self.v0 = vx
+                self.published = np.zeros(4, dtype=bool)
+        elif self.braking:
+            if self.release_since != self.release_since:
+                self.release_since = t
+            if t - self.release_since >= params.brake_release_time - _GRID_TOLERANCE * params.sample_time:
+                self.braking = False
+                self.release_since = math.nan
+
+
+def process_sample(
+    guard: InputGuard, extractor: FeatureExtractor, t: float, vx: float, omega, pressure, mass: float
+) -> CheckedSample:
+    """One step of the front end: check the raw sample, then feed the sanitised one to eq. 1-4.
+
+    The estimator and :func:`compute_features` both call this, so training and the FMU see the
+    same features.
+    """
+    sample = guard.check(t, vx, omega, pressure, mass)
+    extractor.update(t, sample.vx, sample.omega, sample.pressure, sample.mass, sample.wheel_ok)
+    return sample
+
+
+@dataclass
+class FeatureTrace:
+    """:func:`compute_features` output for a run of T samples."""
+
+    time: np.ndarray  # [T] s
+    features: np.ndarray  # [T, 4, 6] features after each sample (held between refreshes)
+    updated: np.ndarray  # [T, 4] bool, features refreshed at this sample: the training rows
+    braking: np.ndarray  # [T] bool
+    fault_code: np.ndarray  # [T] int, see inputs.py
+
+
+def compute_features(
+    time: np.ndarray,
+    vx: np.ndarray,
+    omega: np.ndarray,
+    pressure: np.ndarray,
+    mass: np.ndarray,
+    params: FeatureParams | None = None,
+    limits: InputLimits | None = None,
+) -> FeatureTrace:
+    """Run the streaming pre-processing (input checks + eq. 1-4) over a recorded run.
+
+    time [T] s, vx [T] m/s, omega [T, 4] rad/s (fl, fr, rl, rr), pressure [T, 4] bar, mass [T] kg
+    (a scalar is broadcast). Calls exactly what the estimator calls at each step, in the same order.
+    """
+    params = params or FeatureParams()
+    time = np.asarray(time, dtype=float)
+    count = time.shape[0]
+    vx = np.broadcast_to(np.asarray(vx, dtype=float), (count,))
+    omega = np.broadcast_to(np.asarray(omega, dtype=float), (count, 4))
+    pressure = np.broadcast_to(np.asarray(pressure, dtype=float), (count, 4))
+    mass = np.broadcast_to(np.asarray(mass, dtype=float), (count,))
+    guard = InputGuard(limits or limits_for(params))
+    extractor = FeatureExtractor(params)
+    features = np.empty((count, 4, len(FEATURE_NAMES)))
+    updated = np.zeros((count, 4), dtype=bool)
+    braking = np.zeros(count, dtype=bool)
+    fault_code = np.zeros(count, dtype=np.int64)
+    rows = zip(time.tolist(), vx.tolist(), omega.tolist(), pressure.tolist(), mass.tolist(), strict=True)
+    for k, (t, v, w, p, m) in enumerate(rows):
+        sample = process_sample(guard, extractor, t, v, w, p, m)
+        features[k] = extractor.features
+        updated[k] = extractor.updated
+        braking[k] = extractor.braking
+        fault_code[k] = sample.fault_code
+    return FeatureTrace(time, features, updated, braking, fault_code)
+
+
+def limits_for(params: FeatureParams, **overrides) -> InputLimits:
+    """The input limits that go with ``params`` (same wheel radius and brake threshold)."""
+    return InputLimits(
+        wheel_radius=params.wheel_radius,
+        brake_pressure_threshold=params.brake_pressure_threshold,
+        **overrides,
+    )

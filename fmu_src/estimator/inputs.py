@@ -1,0 +1,207 @@
+"""Plausibility checks of the estimator's raw input signals (bad-input handling).
+
+Every call of :meth:`InputGuard.check` takes one sample of the raw inputs and returns a sanitised
+copy plus a per-wheel "usable" mask. A rejected value is replaced by the last accepted value of the
+same signal, so nothing non-finite or absurd ever reaches the feature buffers; the mask tells the
+feature extractor which wheels' buffer entries are trustworthy (see ``features.FeatureExtractor``).
+
+Fault codes are bits, OR-ed into one integer (the FMU's ``input_fault_code`` output):
+
+====  ======================  ==============================================================
+bit   name                    raised when
+====  ======================  ==============================================================
+1     NONFINITE               any input is NaN or +-Inf
+2     NEGATIVE_SPEED          vx or a wheel's circumferential speed omega*R < -speed_tolerance
+4     NEGATIVE_PRESSURE       a brake pressure < -pressure_tolerance
+8     ABSURD_PRESSURE         a brake pressure > pressure_max
+16    BAD_MASS                mass <= 0, > mass_max, or non-finite
+32    STUCK_WHEEL             a wheel speed stays at zero while the car moves and that wheel is
+                              not braked (a real lock needs brake pressure), for >= stuck_time;
+                              latched until the wheel speed leaves zero
+64    ABSURD_SPEED            vx or omega*R > speed_max
+====  ======================  ==============================================================
+
+Faults of vx or mass make every wheel unusable; faults of one wheel's omega or pressure only that
+wheel. Small negative values within the tolerances are sensor noise around zero and pass unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .state import restore, snapshot
+
+NONFINITE = 1
+NEGATIVE_SPEED = 2
+NEGATIVE_PRESSURE = 4
+ABSURD_PRESSURE = 8
+BAD_MASS = 16
+STUCK_WHEEL = 32
+ABSURD_SPEED = 64
+
+FAULT_NAMES = {
+    NONFINITE: "non-finite input",
+    NEGATIVE_SPEED: "negative speed",
+    NEGATIVE_PRESSURE: "negative pressure",
+    ABSURD_PRESSURE: "absurd pressure",
+    BAD_MASS: "implausible mass",
+    STUCK_WHEEL: "wheel speed stuck at zero",
+    ABSURD_SPEED: "absurd speed",
+}
+WHEELS = ("fl", "fr", "rl", "rr")
+
+
+def describe_faults(code: int) -> str:
+    """Human-readable list of the faults in ``code`` (``"none"`` for 0)."""
+    names = [name for bit, name in FAULT_NAMES.items() if code & bit]
+    return ", ".join(names) if names else "none"
+
+
+@dataclass(frozen=True)
+class InputLimits:
+    """Plausibility limits of the raw inputs (units in the field comments)."""
+
+    wheel_radius: float = 0.334  # m, converts omega to a circumferential speed
+    speed_tolerance: float = 0.5  # m/s, noise allowance below zero for vx and omega*R
+    speed_max: float = 100.0  # m/s
+    pressure_tolerance: float = 2.0  # bar, noise allowance below zero
+    pressure_max: float = 300.0  # bar
+    mass_max: float = 40000.0  # kg
+    stuck_speed: float = 3.0  # m/s, vx above which a wheel at zero speed is suspicious
+    stuck_omega: float = 1e-3  # rad/s, |omega| at or below this counts as zero
+    stuck_time: float = 0.2  # s, how long the suspicion must last before the wheel is flagged
+    brake_pressure_threshold: float = 2.0  # bar, a wheel below this is not braked (cannot lock)
+    initial_mass: float = 2150.0  # kg, "last good" mass until a plausible one arrives
+
+    def __post_init__(self) -> None:
+        for name in ("wheel_radius", "speed_max", "pressure_max", "mass_max", "initial_mass"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+
+
+@dataclass
+class CheckedSample:
+    """One sanitised input sample and what was wrong with the raw one."""
+
+    vx: float
+    omega: list[float]
+    pressure: list[float]
+    mass: float
+    wheel_ok: list[bool]
+    fault_code: int
+    problems: list[str]
+
+
+class InputGuard:
+    """Stateful plausibility check of the raw inputs; its state is the last accepted values."""
+
+    STATE_FIELDS = ("last_vx", "last_omega", "last_pressure", "last_mass", "suspect_since", "stuck")
+
+    def __init__(self, limits: InputLimits | None = None) -> None:
+        self.limits = limits or InputLimits()
+        self.last_vx = 0.0
+        self.last_omega = [0.0] * 4
+        self.last_pressure = [0.0] * 4
+        self.last_mass = float(self.limits.initial_mass)
+        # Per wheel: time since which the stuck-at-zero condition holds (NaN: it does not).
+        self.suspect_since = [math.nan] * 4
+        self.stuck = [False] * 4
+
+    def get_state(self) -> dict:
+        return snapshot(self, self.STATE_FIELDS)
+
+    def set_state(self, data: dict) -> None:
+        restore(self, self.STATE_FIELDS, data)
+
+    def check(
+        self, t: float, vx: float, omega: list[float], pressure: list[float], mass: float
+    ) -> CheckedSample:
+        """Check one raw sample taken at time ``t`` [s]; vx [m/s], omega [rad/s], pressure [bar], mass [kg]."""
+        lim = self.limits
+        code = 0
+        problems: list[str] = []
+        vehicle_ok = True
+
+        if not math.isfinite(vx):
+            code |= NONFINITE
+            problems.append(f"vx = {vx}")
+        elif vx < -lim.speed_tolerance:
+            code |= NEGATIVE_SPEED
+            problems.append(f"vx = {vx:g} m/s")
+        elif vx > lim.speed_max:
+            code |= ABSURD_SPEED
+            problems.append(f"vx = {vx:g} m/s")
+        if code:
+            vehicle_ok = False
+            vx = self.last_vx
+        else:
+            self.last_vx = vx
+
+        if not (math.isfinite(mass) and 0.0 < mass <= lim.mass_max):
+            code |= BAD_MASS | (0 if math.isfinite(mass) else NONFINITE)
+            problems.append(f"mass = {mass:g} kg")
+            vehicle_ok = False
+            mass = self.last_mass
+        else:
+            self.last_mass = mass
+
+        omega_out = [0.0] * 4
+        pressure_out = [0.0] * 4
+        wheel_ok = [vehicle_ok] * 4
+        radius = lim.wheel_radius
+        for i in range(4):
+            w = omega[i]
+            wheel_code = 0
+            if not math.isfinite(w):
+                wheel_code = NONFINITE
+            elif w * radius < -lim.speed_tolerance:
+                wheel_code = NEGATIVE_SPEED
+            elif w * radius > lim.speed_max:
+                wheel_code = ABSURD_SPEED
+            if wheel_code:
+                problems.append(f"omega_{WHEELS[i]} = {w:g} rad/s")
+                w = self.last_omega[i]
+            else:
+                self.last_omega[i] = w
+
+            p = pressure[i]
+            pressure_code = 0
+            if not math.isfinite(p):
+                pressure_code = NONFINITE
+            elif p < -lim.pressure_tolerance:
+                pressure_code = NEGATIVE_PRESSURE
+            elif p > lim.pressure_max:
+                pressure_code = ABSURD_PRESSURE
+            if pressure_code:
+                problems.append(f"p_{WHEELS[i]} = {p:g} bar")
+                p = self.last_pressure[i]
+            else:
+                self.last_pressure[i] = p
+
+            if self._stuck(i, t, vx, w, p, wheel_code == 0 and vehicle_ok):
+                wheel_code |= STUCK_WHEEL
+                problems.append(f"omega_{WHEELS[i]} stuck at zero at vx = {vx:g} m/s")
+            if wheel_code or pressure_code:
+                wheel_ok[i] = False
+                code |= wheel_code | pressure_code
+            omega_out[i] = w
+            pressure_out[i] = p
+        return CheckedSample(vx, omega_out, pressure_out, mass, wheel_ok, code, problems)
+
+    def _stuck(self, i: int, t: float, vx: float, omega: float, pressure: float, trusted: bool) -> bool:
+        lim = self.limits
+        at_zero = abs(omega) <= lim.stuck_omega
+        if self.stuck[i]:
+            self.stuck[i] = at_zero
+            return at_zero
+        if trusted and at_zero and vx > lim.stuck_speed and pressure < lim.brake_pressure_threshold:
+            if math.isnan(self.suspect_since[i]):
+                self.suspect_since[i] = t
+            if t - self.suspect_since[i] >= lim.stuck_time:
+                self.stuck[i] = True
+                self.suspect_since[i] = math.nan
+                return True
+        else:
+            self.suspect_since[i] = math.nan
+        return False

@@ -1,0 +1,116 @@
+"""Eq. 5 of the paper: the 4-layer ANN classifier, in numpy, batched over the four wheels.
+
+    mu_hat = f4(W4 f3(W3 f2(W2 f1(W1 x + b1) + b2) + b3) + b4)
+
+Three hidden layers of ``HIDDEN`` = 13 tanh neurons and one linear output neuron: 40 neurons, the
+size the paper chose (Fig. 5). The hidden layers are equally wide because eq. 5 makes W2 and W3
+square (m x m). The input ``x`` is the feature vector divided element-wise by its normalisation
+maxima (eq. 5's paragraph: V_max, dV_max, 1 for the slip ratio, m_max, P_max, dP_max).
+
+A weight file (``weights/input_set_<n>.npz``) holds everything the network needs, nothing lives in
+code: ``W1`` [K, 13, n], ``b1`` [K, 13], ``W2``/``W3`` [K, 13, 13], ``b2``/``b3`` [K, 13], ``W4``
+[K, 1, 13], ``b4`` [K, 1], ``feature_names`` [n] (str), ``feature_max`` [n] (the maxima, in the
+feature units of features.py), ``output_range`` [2] (the estimate is clipped to it) and
+``input_set`` (n). K is 1 for one set of weights shared by the four wheels or 4 for one set per
+wheel (fl, fr, rl, rr). :func:`save_weights` writes such a file byte-reproducibly.
+"""
+
+from __future__ import annotations
+
+import io
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+HIDDEN = 13
+WEIGHTS_DIR = Path(__file__).resolve().parent / "weights"
+_ARRAYS = ("W1", "b1", "W2", "b2", "W3", "b3", "W4", "b4", "feature_names", "feature_max", "output_range")
+_ZIP_DATE = (2026, 1, 1, 0, 0, 0)
+
+
+def weights_path(input_set: int) -> Path:
+    """The shipped weight file of the paper's ``input_set``-input classifier (4, 5 or 6)."""
+    return WEIGHTS_DIR / f"input_set_{int(input_set)}.npz"
+
+
+class Network:
+    """The eq. 5 MLP with its normalisation; call it with raw features [4, n], get mu [4]."""
+
+    def __init__(self, arrays: dict[str, np.ndarray]) -> None:
+        missing = [name for name in _ARRAYS if name not in arrays]
+        if missing:
+            raise ValueError(f"weights lack {', '.join(missing)}")
+        self.feature_names = tuple(str(name) for name in arrays["feature_names"])
+        n = len(self.feature_names)
+        self.input_set = int(arrays.get("input_set", n))
+        self.feature_max = np.asarray(arrays["feature_max"], dtype=float).reshape(n)
+        if not np.all(self.feature_max > 0):
+            raise ValueError("feature_max must be > 0")
+        self.output_range = tuple(float(v) for v in np.asarray(arrays["output_range"]).reshape(2))
+        expected = {
+            "W1": (HIDDEN, n), "b1": (HIDDEN,), "W2": (HIDDEN, HIDDEN), "b2": (HIDDEN,),
+            "W3": (HIDDEN, HIDDEN), "b3": (HIDDEN,), "W4": (1, HIDDEN), "b4": (1,),
+        }  # fmt: skip
+        layers = {}
+        for name, shape in expected.items():
+            array = np.asarray(arrays[name], dtype=float)
+            if array.shape == shape:
+                array = array[None]
+            if array.shape[1:] != shape or array.shape[0] not in (1, 4):
+                raise ValueError(f"{name} has shape {array.shape}, expected {shape} or (1|4, *{shape})")
+            layers[name] = array
+        self.per_wheel = any(array.shape[0] == 4 for array in layers.values())
+        if self.per_wheel:
+            # [4, m, n] weights: ``W @ x[..., None]`` runs the four wheels' networks in one matmul.
+            self._weights = [
+                np.broadcast_to(layers[k], (4, *layers[k].shape[1:])) for k in ("W1", "W2", "W3", "W4")
+            ]
+            self._biases = [layers[k] for k in ("b1", "b2", "b3", "b4")]
+        else:
+            # Shared weights: the wheels are the rows of one [4, n] @ [n, m] matmul per layer.
+            self._weights = [np.ascontiguousarray(layers[k][0].T) for k in ("W1", "W2", "W3", "W4")]
+            self._biases = [layers[k][0] for k in ("b1", "b2", "b3", "b4")]
+
+    @classmethod
+    def load(cls, path: str | Path) -> Network:
+        with np.load(path, allow_pickle=False) as data:
+            return cls({name: data[name] for name in data.files})
+
+    def __call__(self, features: np.ndarray) -> np.ndarray:
+        """mu_hat [4] for the raw (unnormalised) features [4, n] of the four wheels."""
+        h = features / self.feature_max
+        (w1, w2, w3, w4), (b1, b2, b3, b4) = self._weights, self._biases
+        if self.per_wheel:
+            h = np.tanh((w1 @ h[..., None])[..., 0] + b1)
+            h = np.tanh((w2 @ h[..., None])[..., 0] + b2)
+            h = np.tanh((w3 @ h[..., None])[..., 0] + b3)
+            mu = (w4 @ h[..., None])[..., 0, 0] + b4[..., 0]
+        else:
+            h = np.tanh(h @ w1 + b1)
+            h = np.tanh(h @ w2 + b2)
+            h = np.tanh(h @ w3 + b3)
+            mu = (h @ w4)[:, 0] + b4[0]
+        low, high = self.output_range
+        return np.minimum(np.maximum(mu, low), high)
+
+
+def save_weights(path: str | Path, arrays: dict[str, np.ndarray]) -> bytes:
+    """Write ``arrays`` as an ``.npz`` that is byte-identical for identical arrays; return its bytes.
+
+    ``np.savez`` stamps the current time into the zip, which would change the file (and the FMU's
+    content GUID) on every regeneration. The arrays are checked by building a :class:`Network`.
+    """
+    Network(arrays)
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for name in sorted(arrays):
+            member = io.BytesIO()
+            np.lib.format.write_array(member, np.asarray(arrays[name]), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=_ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            archive.writestr(info, member.getvalue())
+    data = buffer.getvalue()
+    Path(path).write_bytes(data)
+    return data

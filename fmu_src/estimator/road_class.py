@@ -1,0 +1,30 @@
+"""Road classes of a friction estimate, after the paper's three reference roads (section II).
+
+The paper's classes are icy (mu < 0.2), snowy (0.2 < mu < 0.5) and asphalt (mu > 0.8); the gap
+between 0.5 and 0.8 (wet asphalt, gravel) is its own class here so that no estimate is forced into
+a class it does not fit. Integer coding of the FMU's ``road_class_*`` outputs:
+
+====  =========  ==================
+code  class      estimate
+====  =========  ==================
+0     unknown    no estimate yet
+1     ice        mu < 0.2
+2     snow       0.2 <= mu < 0.5
+3     wet        0.5 <= mu < 0.8
+4     asphalt    mu >= 0.8
+====  =========  ==================
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+UNKNOWN, ICE, SNOW, WET, ASPHALT = 0, 1, 2, 3, 4
+CLASS_NAMES = {UNKNOWN: "unknown", ICE: "ice", SNOW: "snow", WET: "wet", ASPHALT: "asphalt"}
+# Lower mu bound of classes 2, 3 and 4.
+BOUNDARIES = np.array([0.2, 0.5, 0.8])
+
+
+def road_class(mu: np.ndarray) -> np.ndarray:
+    """Class code (1-4) of each estimate in ``mu`` [1]."""
+    return np.searchsorted(BOUNDARIES, np.asarray(mu, dtype=float), side="right") + ICE
