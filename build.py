@@ -14,6 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from roadmu.fmi.c_fmu import build_c_fmu
+from roadmu.fmi.python_fmu import python_builder
 from roadmu.paths import FMU_DIR, REPO_ROOT
 
 VEHICLE_FMUS = REPO_ROOT / "vehicle_fmus"
@@ -27,6 +28,8 @@ def _c_builder(name: str) -> Callable[[Path], Path]:
 BUILDERS: dict[str, Callable[[Path], Path]] = {
     "VehicleDynamics": _c_builder("VehicleDynamics"),
     "EmptyC": _c_builder("EmptyC"),
+    "FrictionEstimator": python_builder("FrictionEstimator"),
+    "EmptyPython": python_builder("EmptyPython"),
 }
 
 

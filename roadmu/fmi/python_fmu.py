@@ -1,0 +1,162 @@
+"""Build a pythonfmu FMU (FMI 2.0 Co-Simulation) reproducibly from an interface.toml and a script.
+
+Layout of a Python FMU's source folder::
+
+    fmu_src/<Name>/interface.toml   variables, units, descriptions (the single definition); its
+                                    [model] python_packages = { import_name = "relative/folder" }
+                                    lists packages to stage into the FMU's resources
+    fmu_src/<Name>/<Name>.py        the Fmi2Slave subclass <Name>; registers its variables from
+                                    resources/interface.json in file order
+
+Steps: stage the script, ``interface.json`` (interface.toml as JSON, so the script needs no TOML
+reader) and the packages in a temporary folder; run ``pythonfmu build --no-external-tool`` there in a
+fresh interpreter (pythonfmu imports the script, and a package imported into this process would be
+cached: see shared/TOOLCHAIN.md); then replace pythonfmu's modelDescription.xml, which fails
+``fmpy validate``, has no units and a new uuid1 GUID and date on every build, by
+:func:`roadmu.fmi.model_description.model_description_xml` with a GUID hashed from the FMU's
+content, and rewrite the archive with sorted entries and fixed timestamps. The same sources give a
+byte-identical FMU.
+
+Replacing the GUID is safe: pythonfmu 0.7.0's binary ignores the GUID passed to fmi2Instantiate
+and its Python side only writes ``Fmi2Slave.guid`` into the XML at build time.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+
+from roadmu.fmi.interface import Interface, load_interface
+from roadmu.fmi.model_description import CoSimulationCapabilities, content_guid, model_description_xml
+from roadmu.paths import REPO_ROOT
+
+FMU_SRC = REPO_ROOT / "fmu_src"
+ZIP_DATE = (2026, 1, 1, 0, 0, 0)
+INTERFACE_JSON = "interface.json"
+# Log categories of pythonfmu's Fmi2Slave: a message with status s goes to logStatus<S>, else logAll.
+LOG_CATEGORIES = {
+    "logStatusWarning": "Log messages with fmi2Warning status.",
+    "logStatusDiscard": "Log messages with fmi2Discard status.",
+    "logStatusError": "Log messages with fmi2Error status.",
+    "logStatusFatal": "Log messages with fmi2Fatal status.",
+    "logAll": "Log all messages.",
+}
+# State get/set works once the script overrides _get_fmu_state/_set_fmu_state to save everything.
+CAPABILITIES = CoSimulationCapabilities(
+    can_get_and_set_fmu_state=True,
+    can_serialize_fmu_state=True,
+    can_handle_variable_communication_step_size=True,
+)
+
+
+def interface_json(interface: Interface) -> bytes:
+    """The variable list the script registers from (deterministic bytes)."""
+    data = {
+        "name": interface.name,
+        "description": interface.description,
+        "variables": [
+            {
+                "name": v.name,
+                "type": v.type,
+                "causality": v.causality,
+                "variability": v.variability,
+                "start": v.start,
+            }
+            for v in interface.variables
+        ],
+    }
+    return (json.dumps(data, indent=1, sort_keys=True) + "\n").encode()
+
+
+def _stage_package(source: Path, dest: Path) -> None:
+    shutil.copytree(source, dest, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+
+
+def _run_pythonfmu(stage: Path, script: str, project_files: list[str], out_dir: Path) -> Path:
+    command = [
+        sys.executable, "-m", "pythonfmu", "build", "-f", script, "-d", str(out_dir),
+        "--no-external-tool", "--handle-state", "--serialize-state", *project_files,
+    ]  # fmt: skip
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    env.pop("PYTHONPATH", None)
+    result = subprocess.run(command, cwd=stage, capture_output=True, text=True, env=env)
+    fmus = list(out_dir.glob("*.fmu"))
+    if result.returncode != 0 or len(fmus) != 1:
+        raise RuntimeError(
+            f"pythonfmu build failed in {stage}:\n{' '.join(command)}\n{result.stdout}\n{result.stderr}"
+        )
+    return fmus[0]
+
+
+def _with_log_categories(xml: bytes) -> bytes:
+    root = ET.fromstring(xml)
+    categories = ET.Element("LogCategories")
+    for name, description in LOG_CATEGORIES.items():
+        ET.SubElement(categories, "Category", {"name": name, "description": description})
+    # FMI 2 order: ..., UnitDefinitions, TypeDefinitions, LogCategories, DefaultExperiment, ...
+    position = list(root).index(root.find("DefaultExperiment"))
+    root.insert(position, categories)
+    ET.indent(root)
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True) + b"\n"
+
+
+def _write_zip(path: Path, files: dict[str, bytes]) -> None:
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for name in sorted(files):
+            info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            archive.writestr(info, files[name])
+
+
+def build_python_fmu(model_dir: Path, dest_dir: Path) -> Path:
+    """Build ``model_dir`` (a folder as described above) into ``dest_dir/<Name>.fmu``; return its path."""
+    model_dir = Path(model_dir)
+    interface_path = model_dir / "interface.toml"
+    interface = load_interface(interface_path)
+    name = interface.name
+    script = model_dir / f"{name}.py"
+    if not script.exists():
+        raise FileNotFoundError(f"{script} missing: a Python FMU's script is named after the model")
+    packages = {
+        key: (model_dir / value).resolve()
+        for key, value in interface.extra.get("python_packages", {}).items()
+    }
+
+    with tempfile.TemporaryDirectory(prefix=f"roadmu-{name}-") as tmp:
+        stage = Path(tmp) / "stage"
+        stage.mkdir()
+        shutil.copy(script, stage / script.name)
+        (stage / INTERFACE_JSON).write_bytes(interface_json(interface))
+        for package, source in sorted(packages.items()):
+            _stage_package(source, stage / package)
+        built = _run_pythonfmu(stage, script.name, [INTERFACE_JSON, *sorted(packages)], Path(tmp) / "out")
+        with zipfile.ZipFile(built) as archive:
+            files = {
+                info.filename: archive.read(info)
+                for info in archive.infolist()
+                if not info.is_dir() and info.filename != "modelDescription.xml"
+            }
+
+    guid = content_guid(interface_path.read_bytes(), *(n.encode() + b"\0" + files[n] for n in sorted(files)))
+    files["modelDescription.xml"] = _with_log_categories(
+        model_description_xml(interface, guid=guid, capabilities=CAPABILITIES)
+    )
+    dest_dir = Path(dest_dir)
+    dest_dir.mkdir(parents=True, exist_ok=True)
+    fmu_path = dest_dir / f"{name}.fmu"
+    _write_zip(fmu_path, files)
+    return fmu_path
+
+
+def python_builder(name: str) -> Callable[[Path], Path]:
+    """A build.py builder for the Python FMU in ``fmu_src/<name>``."""
+    return lambda dest: build_python_fmu(FMU_SRC / name, dest)
