@@ -13,7 +13,8 @@ SLIP_MIN_SPEED = 2.0  # m/s: peak slip is taken above this speed (at a crawl any
 
 @dataclass(frozen=True)
 class EstimateStats:
-    """Friction estimate of one wheel over the braking phase: mean, mean absolute error, correlation."""
+    """Friction estimate of one wheel over the braking phase (where the estimator flags it valid, if it
+    does): mean, mean absolute error and correlation with the true mu (the paper's Tables 6-7)."""
 
     mean: float
     mae: float
@@ -66,8 +67,14 @@ def summarise(result: np.ndarray, brake_start: float | None) -> RunSummary:
             continue
         truth = result[f"mu_{w}"][braking]
         est = mu_hat[braking].astype(np.float64)
+        valid = _column(result, f"mu_valid_{w}")  # an estimator may flag when its estimate means something
+        if valid is not None:
+            mask = valid[braking].astype(bool)
+            if not mask.any():
+                continue
+            truth, est = truth[mask], est[mask]
         correlation = None
-        if np.std(truth) > 0 and np.std(est) > 0:
+        if np.ptp(truth) > 0 and np.ptp(est) > 0:  # a constant series has no correlation
             correlation = float(np.corrcoef(truth, est)[0, 1])
         estimates[w] = EstimateStats(float(np.mean(est)), float(np.mean(np.abs(est - truth))), correlation)
     return RunSummary(brake_start, v_brake, stop_time, distance, deceleration, peak_slip, abs_share,

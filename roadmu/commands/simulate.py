@@ -83,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
 
     csv_path = write_csv(result, args.out / f"{scenario.name}.csv")
     radius = float(scenario.parameters.get("wheel_radius", DEFAULT_WHEEL_RADIUS))
-    png_path = save_run_plot(result, args.out / f"{scenario.name}.png", estimates_from_result(result),
+    png_path = save_run_plot(result, args.out / f"{scenario.name}.png",
+                             estimates_from_result(result, label=Path(estimator).stem if estimator else ""),
                              title=f"{scenario.name} ({scenario.paper}): {scenario.road}, {scenario.speed_kmh:g} km/h",
                              wheel_radius=radius)
 
