@@ -51,8 +51,7 @@ def test_libcosimpy_and_fmpy_give_the_same_trajectory(vehicle_fmu):
         """
     )
     assert result["rows"] == result["cosim_rows"] == 2000
-    # libcosim counts time in integer nanoseconds and passes step sizes that differ from fmpy's in
-    # the last bits, so the sub-step length differs by ~1e-19 s: agreement to round-off, not bits.
-    assert result["max_difference"] < 1e-9
+    # Bit-identical: the FMU rounds the step to whole nanoseconds, as libcosim counts time.
+    assert result["max_difference"] == 0.0
     assert result["abs_active_share"] > 0.5  # the run did brake on split mu
     assert result["final_vx"] < 15.0

@@ -19,7 +19,7 @@
 #include "tyre.h"
 
 #define GRAVITY 9.80665
-#define SUBSTEP 1.0e-4            /* [s] largest internal step */
+#define SUBSTEP 2.5e-4            /* [s] largest internal step */
 #define SLIP_MIN_SPEED 0.5        /* [m/s] slip denominators never fall below this */
 #define STANDSTILL_SPEED 0.02     /* [m/s] below this with no throttle the car is held at rest */
 #define WHEEL_ACCEL_FILTER 0.005  /* [s] time constant of the ABS wheel-acceleration signal */
@@ -313,12 +313,16 @@ fmi2Status model_initialize(ModelData *model, const FmuLogger *log)
 
 fmi2Status model_do_step(ModelData *model, double time, double step, const FmuLogger *log)
 {
-    int n = (int)ceil(step / SUBSTEP - 1e-9);
+    /* The step is rounded to whole nanoseconds: importers that count time in integer nanoseconds
+     * (libcosim) pass 1 ms as 0.0010000000000000009 s, fmpy as 0.001 s. Without the rounding the
+     * sub-steps differ in the last bit, and an ABS threshold crossed one sub-step earlier makes the
+     * trajectories drift apart; with it, every importer computes the same trajectory. */
+    double quantised = step >= 1e-9 ? floor(step * 1e9 + 0.5) * 1e-9 : step;
+    int n = (int)ceil(quantised / SUBSTEP * (1.0 - 1e-12));
     double dt;
     int k;
-    (void)time;
     if (n < 1) n = 1;
-    dt = step / n;
+    dt = quantised / n;
     for (k = 0; k < n; k++) substep(model, dt);
     if (!isfinite(model->state.vx) || !isfinite(model->state.yaw_rate) || !isfinite(model->state.omega[0])) {
         fmu_log(log, fmi2Error, "logStatusError", "the vehicle state became non-finite at t = %g s", time + step);
