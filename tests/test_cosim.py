@@ -132,9 +132,9 @@ def catalogue():
 
 
 def test_vehicle_alone_matches_fmpy_simulate(vehicle_fmu):
-    # A run without ABS: fmpy's step sizes differ from the exact step in the last bit, which is
-    # enough to flip an ABS threshold some time into an ABS run and send the two apart.
-    scenario = get_scenario("asphalt_50")
+    # An ABS run: its thresholds would amplify any difference in the master's time handling (fmpy's
+    # step sizes differ from the exact step in the last bit; the FMU rounds the step to whole ns).
+    scenario = get_scenario("split_25")
     ours = simulate_scenario(scenario, vehicle_fmu)
     theirs = fmpy.simulate_fmu(str(vehicle_fmu), start_values=dict(scenario.parameters),
                                input=scenario.input_array(), output_interval=1e-3, stop_time=scenario.duration)
