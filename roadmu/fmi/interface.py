@@ -27,10 +27,9 @@ File format::
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import tomllib
 
 from roadmu.fmi.units import UNITS
 

@@ -9,6 +9,7 @@ scenario cannot set a variable the FMU does not have.
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
@@ -16,7 +17,6 @@ from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
-import tomllib
 
 from roadmu.fmi.interface import Interface, load_interface
 from roadmu.paths import REPO_ROOT
