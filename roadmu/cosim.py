@@ -21,10 +21,10 @@ co-simulation that holds one in a fresh process.
 
 from __future__ import annotations
 
-import ctypes
 import logging
 import shutil
-from collections.abc import Mapping, Sequence
+from collections import deque
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,15 +33,14 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import (
     FMU2Slave,
     fmi2Boolean,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
     fmi2Integer,
     fmi2Real,
     fmi2ValueReference,
 )
 
+from roadmu.fmi import fmi_logging
+from roadmu.fmi.fmi_logging import FmuMessage
 from roadmu.scenarios.catalogue import Scenario
 from roadmu.scenarios.signals import PiecewiseLinear, time_grid
 
@@ -121,27 +120,28 @@ class _Slave:
                 self.in_groups[t] = (group, np.array([sources[v.name] for v in connected], dtype=np.intp))
         return [v.name for v in self.inputs if v.name not in sources]
 
-    def check(self, status: int, function: str, time: float, messages: list[tuple[str, int, str]]) -> None:
+    def check(self, status: int, function: str, time: float, messages: Iterable[FmuMessage]) -> None:
         if status == 0:
             return
         label = STATUS_LABELS[status] if 0 <= status < len(STATUS_LABELS) else f"status {status}"
         if status == 1:
             log.warning("%s: %s at t = %g s returned warning", self.name, function, time)
             return
-        own = [f"  [{STATUS_LABELS[s] if 0 <= s < 6 else s}] {m}" for n, s, m in messages if n == self.name]
+        own = [f"  [{STATUS_LABELS[m.status] if 0 <= m.status < 6 else m.status}] {m.message}"
+               for m in messages if m.instance == self.name]
         text = "\n".join(own[-20:]) or "  (the FMU logged nothing)"
         raise FmiError(f"{self.name}: {function} at t = {time:g} s returned {label}; FMU log:\n{text}")
 
-    def instantiate(self, messages: list) -> None:
+    def instantiate(self, messages: Iterable[FmuMessage]) -> None:
         try:
             self.fmu.instantiate(callbacks=self.callbacks, loggingOn=False)
         except Exception as error:
             self.fmu.component = None
-            own = "\n".join(f"  {m}" for n, _, m in messages if n == self.name)
+            own = "\n".join(f"  {m.message}" for m in messages if m.instance == self.name)
             own = own or "  (the FMU logged nothing)"
             raise FmiError(f"{self.name}: fmi2Instantiate failed ({error}); FMU log:\n{own}") from None
 
-    def set_values(self, values: Mapping[str, ParameterValue], time: float, messages: list) -> None:
+    def set_values(self, values: Mapping[str, ParameterValue], time: float, messages: Iterable[FmuMessage]) -> None:
         for name, value in values.items():
             variable = self.variables.get(name)
             if variable is None or variable.causality not in ("parameter", "input"):
@@ -152,7 +152,7 @@ class _Slave:
             status = self.raw[setter](self.fmu.component, vr, 1, buffer)
             self.check(status, f"{setter}({name})", time, messages)
 
-    def set_inputs(self, bus: np.ndarray, time: float, messages: list) -> None:
+    def set_inputs(self, bus: np.ndarray, time: float, messages: Iterable[FmuMessage]) -> None:
         component = self.fmu.component
         for t, (group, source) in self.in_groups.items():
             if t == "Real":
@@ -164,7 +164,7 @@ class _Slave:
             if status:
                 self.check(status, setter, time, messages)
 
-    def get_outputs(self, bus: np.ndarray, offset: int, time: float, messages: list) -> None:
+    def get_outputs(self, bus: np.ndarray, offset: int, time: float, messages: Iterable[FmuMessage]) -> None:
         component = self.fmu.component
         for t, group in self.out_groups.items():
             getter = _TYPES[t][1]
@@ -200,8 +200,10 @@ class CoSimulation:
             raise ValueError(f"decimation must be a positive integer, got {decimation}")
         self.step = float(step)
         self.decimation = int(decimation)
-        self.messages: list[tuple[str, int, str]] = []
-        self._callbacks = self._make_callbacks()
+        # The FMUs' recent messages, quoted when a call fails (see roadmu.fmi.fmi_logging).
+        self.messages: deque[FmuMessage] = deque(maxlen=1000)
+        fmi_logging.add_listener(self.messages)
+        self._callbacks = fmi_logging.callbacks()
         self.slaves: list[_Slave] = []
         try:
             for fmu in fmus:
@@ -215,26 +217,6 @@ class CoSimulation:
             raise ValueError(f"instance names must be unique, got {names}")
         self.unconnected_inputs: dict[str, list[str]] = {}
 
-    def _make_callbacks(self) -> fmi2CallbackFunctions:
-        from fmpy import calloc, free
-        from fmpy.logging import addLoggerProxy
-
-        def logger(component, instance_name, status, category, message):  # noqa: ARG001 (FMI signature)
-            name = instance_name.decode(errors="replace") if instance_name else "?"
-            text = message.decode(errors="replace") if message else ""
-            self.messages.append((name, status, text))
-            if len(self.messages) > 1000:
-                del self.messages[:500]
-            log.log(logging.WARNING if status >= 1 else logging.DEBUG, "%s [%s] %s", name,
-                    STATUS_LABELS[status] if 0 <= status < 6 else status, text)
-
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(ctypes.byref(callbacks))
-        return callbacks
-
     def __enter__(self) -> CoSimulation:
         return self
 
@@ -246,6 +228,7 @@ class CoSimulation:
         for slave in self.slaves:
             slave.close()
         self.slaves = []
+        fmi_logging.remove_listener(self.messages)
 
     def _layout(self, external: Sequence[str]) -> tuple[list[str], list[int], list[str]]:
         """Wire every FMU; return (column names, bus offset of each FMU's outputs, column FMI types)."""

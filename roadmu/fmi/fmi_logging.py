@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import ctypes
 import logging
-from collections.abc import Iterator
+from collections.abc import Iterator, MutableSequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -45,7 +45,7 @@ class FmuMessage:
         return f"[{self.instance}] {STATUS_NAMES[self.status]}: {self.message}"
 
 
-_listeners: list[list[FmuMessage]] = []
+_listeners: list[MutableSequence[FmuMessage]] = []
 
 
 def _decode(value: bytes | None) -> str:
@@ -72,12 +72,25 @@ def callbacks() -> fmi2CallbackFunctions:
     return _callbacks
 
 
+def add_listener(messages: MutableSequence[FmuMessage]) -> None:
+    """Append every FMU message from now on to ``messages`` (a list, or a bounded deque)."""
+    _listeners.append(messages)
+
+
+def remove_listener(messages: MutableSequence[FmuMessage]) -> None:
+    """Stop appending to ``messages``; a listener that was never added is ignored."""
+    for index, listener in enumerate(_listeners):
+        if listener is messages:
+            del _listeners[index]
+            return
+
+
 @contextmanager
 def capture() -> Iterator[list[FmuMessage]]:
     """Collect every FMU message sent while the block runs."""
     messages: list[FmuMessage] = []
-    _listeners.append(messages)
+    add_listener(messages)
     try:
         yield messages
     finally:
-        _listeners.remove(messages)
+        remove_listener(messages)
