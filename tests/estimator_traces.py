@@ -1,0 +1,92 @@
+"""Synthetic vehicle signals for the estimator tests (numpy only: no vehicle FMU needed)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+WHEELS = ("fl", "fr", "rl", "rr")
+INPUT_NAMES = ("vx", *(f"omega_{w}" for w in WHEELS), *(f"p_{w}" for w in WHEELS), "mass")
+RADIUS = 0.334  # m
+GRAVITY = 9.80665
+
+
+@dataclass
+class Trace:
+    time: np.ndarray  # [T] s
+    vx: np.ndarray  # [T] m/s
+    omega: np.ndarray  # [T, 4] rad/s
+    pressure: np.ndarray  # [T, 4] bar
+    mass: np.ndarray  # [T] kg
+
+    def row(self, k: int) -> tuple[float, float, list[float], list[float], float]:
+        """(t, vx, omega, pressure, mass) of sample k as plain Python values."""
+        return (float(self.time[k]), float(self.vx[k]), self.omega[k].tolist(), self.pressure[k].tolist(),
+                float(self.mass[k]))  # fmt: skip
+
+    def structured(self, truth: float | None = None) -> np.ndarray:
+        """fmpy-style structured array: a ``time`` column plus one column per input (and mu_* truth)."""
+        names = list(INPUT_NAMES) + ([f"mu_{w}" for w in WHEELS] if truth is not None else [])
+        array = np.zeros(len(self.time), dtype=[("time", float)] + [(n, float) for n in names])
+        array["time"] = self.time
+        array["vx"] = self.vx
+        array["mass"] = self.mass
+        for i, w in enumerate(WHEELS):
+            array[f"omega_{w}"] = self.omega[:, i]
+            array[f"p_{w}"] = self.pressure[:, i]
+            if truth is not None:
+                array[f"mu_{w}"] = truth
+        return array
+
+    def save(self, path: Path) -> Path:
+        np.save(path, self.structured())
+        return path
+
+
+def braking(
+    step: float = 1e-3,
+    duration: float = 6.0,
+    v_start: float = 20.0,
+    t_brake: float = 1.0,
+    decel: float = 6.0,
+    slip: float = 0.05,
+    pressure_rate: float = 1000.0,
+    pressure_max: float = 60.0,
+    mass: float = 2150.0,
+) -> Trace:
+    """Cruise at v_start [m/s], then from t_brake [s] decelerate at ``decel`` [m/s2] to a stop with a
+    constant braking slip on all wheels while the pressure ramps at pressure_rate [bar/s] to pressure_max."""
+    count = int(round(duration / step)) + 1
+    time = np.arange(count) * step
+    braking_time = np.clip(time - t_brake, 0.0, None)
+    vx = np.maximum(v_start - decel * braking_time, 0.0)
+    wheel_slip = np.where(time < t_brake, 0.0, slip)
+    omega = np.repeat((vx * (1 - wheel_slip) / RADIUS)[:, None], 4, axis=1)
+    pressure = np.repeat(np.minimum(braking_time * pressure_rate, pressure_max)[:, None], 4, axis=1)
+    return Trace(time, vx, omega, pressure, np.full(count, mass))
+
+
+def cycles(step: float = 1e-3) -> Trace:
+    """Two brakings with an acceleration between: 20 m/s, brake at 1 s to 14 m/s, release, accelerate
+    to 25 m/s, brake again at 5 s (release at 7 s)."""
+    count = int(round(9.0 / step)) + 1
+    time = np.arange(count) * step
+    vx = np.empty(count)
+    pressure = np.zeros(count)
+    for k, t in enumerate(time):
+        if t < 1.0:
+            vx[k] = 20.0
+        elif t < 2.0:
+            vx[k] = 20.0 - 6.0 * (t - 1.0)
+            pressure[k] = 40.0
+        elif t < 5.0:
+            vx[k] = 14.0 + 11.0 * (t - 2.0) / 3.0
+        elif t < 7.0:
+            vx[k] = 25.0 - 4.0 * (t - 5.0)
+            pressure[k] = 30.0
+        else:
+            vx[k] = 17.0
+    omega = np.repeat((vx * (1 - np.where(pressure > 0, 0.04, 0.0)) / RADIUS)[:, None], 4, axis=1)
+    return Trace(time, vx, omega, np.repeat(pressure[:, None], 4, axis=1), np.full(count, 2150.0))

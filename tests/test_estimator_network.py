@@ -1,0 +1,123 @@
+"""Eq. 5 network: weight files, normalisation from the file, shared vs per-wheel weights, placeholder."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import numpy as np
+import pytest
+from roadmu.estimator.features import FEATURE_NAMES
+from roadmu.estimator.make_placeholder_weights import placeholder_arrays
+from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, save_weights, weights_path
+
+GRAVITY = 9.80665
+
+
+def random_arrays(input_set: int, wheels: int | None, seed: int = 0) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    lead = () if wheels is None else (wheels,)
+    shapes = {
+        "W1": (HIDDEN, input_set), "b1": (HIDDEN,), "W2": (HIDDEN, HIDDEN), "b2": (HIDDEN,),
+        "W3": (HIDDEN, HIDDEN), "b3": (HIDDEN,), "W4": (1, HIDDEN), "b4": (1,),
+    }  # fmt: skip
+    arrays = {name: rng.normal(size=lead + shape) for name, shape in shapes.items()}
+    arrays["feature_names"] = np.array(FEATURE_NAMES[:input_set])
+    arrays["feature_max"] = np.array([50.0, 15.0, 1.0, 3000.0, 200.0, 2000.0][:input_set])
+    arrays["output_range"] = np.array([-100.0, 100.0])
+    return arrays
+
+
+def reference_mlp(arrays, x, wheel=None):
+    """Eq. 5 written out for one wheel, as a check of the batched implementation."""
+    pick = (lambda a: a) if wheel is None else (lambda a: a[wheel])
+    h = x / arrays["feature_max"]
+    for layer in (1, 2, 3):
+        h = np.tanh(pick(arrays[f"W{layer}"]) @ h + pick(arrays[f"b{layer}"]))
+    return float((pick(arrays["W4"]) @ h + pick(arrays["b4"]))[0])
+
+
+def features_for(input_set: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    base = np.array([20.0, -6.0, 0.05, 2150.0, 60.0, 300.0])[:input_set]
+    return base * (1 + 0.2 * rng.normal(size=(4, input_set)))
+
+
+def test_forty_neurons_in_four_layers():
+    network = Network(random_arrays(6, None))
+    sizes = [w.shape[-1] for w in network._weights]  # shared: stored transposed, outputs last
+    assert sizes == [HIDDEN, HIDDEN, HIDDEN, 1] and sum(sizes) == 40
+
+
+@pytest.mark.parametrize("input_set", [4, 5, 6])
+def test_shared_weights_match_eq5_per_wheel(input_set):
+    arrays = random_arrays(input_set, None)
+    x = features_for(input_set)
+    mu = Network(arrays)(x)
+    assert mu.shape == (4,)
+    for wheel in range(4):
+        assert mu[wheel] == pytest.approx(reference_mlp(arrays, x[wheel]), rel=1e-12)
+
+
+def test_per_wheel_weights_use_each_wheels_own_network():
+    arrays = random_arrays(6, 4)
+    x = features_for(6)
+    mu = Network(arrays)(x)
+    for wheel in range(4):
+        assert mu[wheel] == pytest.approx(reference_mlp(arrays, x[wheel], wheel), rel=1e-12)
+    assert len(set(np.round(mu, 9))) == 4
+
+
+def test_normalisation_comes_from_the_file():
+    arrays = random_arrays(6, None)
+    x = features_for(6)
+    mu = Network(arrays)(x)
+    scaled = dict(arrays, feature_max=arrays["feature_max"] * 2.0, W1=arrays["W1"] * 2.0)
+    np.testing.assert_allclose(Network(scaled)(x), mu, rtol=1e-12)
+    changed = dict(arrays, feature_max=arrays["feature_max"] * 2.0)
+    assert not np.allclose(Network(changed)(x), mu)
+
+
+def test_output_is_clipped_to_the_files_range():
+    arrays = dict(random_arrays(6, None), output_range=np.array([0.0, 1.2]))
+    arrays["b4"] = np.array([50.0])
+    np.testing.assert_array_equal(Network(arrays)(features_for(6)), 1.2)
+
+
+def test_malformed_weights_are_rejected():
+    arrays = random_arrays(6, None)
+    with pytest.raises(ValueError, match="W2"):
+        Network(dict(arrays, W2=np.zeros((HIDDEN, HIDDEN + 1))))
+    with pytest.raises(ValueError, match="feature_max"):
+        Network({k: v for k, v in arrays.items() if k != "feature_max"})
+
+
+def test_save_weights_is_byte_reproducible_and_loads_back(tmp_path):
+    arrays = random_arrays(5, 4)
+    first = save_weights(tmp_path / "a.npz", arrays)
+    second = save_weights(tmp_path / "b.npz", arrays)
+    assert first == second
+    x = features_for(5)
+    np.testing.assert_array_equal(Network.load(tmp_path / "a.npz")(x), Network(arrays)(x))
+
+
+@pytest.mark.parametrize("input_set", [4, 5, 6])
+def test_placeholder_is_the_utilised_friction(input_set, tmp_path):
+    network = Network.load(weights_path(input_set))
+    assert network.feature_names == FEATURE_NAMES[:input_set]
+    assert not network.per_wheel
+    x = features_for(input_set)
+    np.testing.assert_allclose(network(x), -x[:, 1] / GRAVITY, rtol=2e-3)
+    # The shipped files are exactly what the generator script writes.
+    data = save_weights(tmp_path / "regenerated.npz", placeholder_arrays(input_set))
+    assert data == weights_path(input_set).read_bytes()
+
+
+def test_model_card_says_placeholder_and_hashes_the_files():
+    card = json.loads((WEIGHTS_DIR / "model_card.json").read_text())
+    assert card["status"] == "placeholder"
+    assert "PLACEHOLDER" in card["summary"]
+    assert set(card["files"]) == {f"input_set_{n}.npz" for n in (4, 5, 6)}
+    for name, entry in card["files"].items():
+        assert hashlib.sha256((WEIGHTS_DIR / name).read_bytes()).hexdigest() == entry["sha256"]
+        assert entry["features"] == list(FEATURE_NAMES[: entry["input_set"]])
