@@ -88,7 +88,11 @@ class FrictionEstimator(Fmi2Slave):
 
     def _make_estimator(self):
         # An invalid parameter raises here, which fails fmi2ExitInitializationMode with the message.
-        return Estimator(EstimatorParams(**self._parameters))
+        # The weights come from this instance's resources: the roadmu_estimator module may be the
+        # copy another FMU instance loaded first (pythonfmu FMUs share the host's sys.modules), whose
+        # folder may be gone.
+        weights = os.path.join(self.resources, "roadmu_estimator", "weights")
+        return Estimator(EstimatorParams(**self._parameters), weights_dir=weights)
 
     def exit_initialization_mode(self):
         self._estimator = self._make_estimator()

@@ -25,7 +25,7 @@ import numpy as np
 
 from .features import FEATURE_NAMES, FeatureExtractor, FeatureParams, process_sample
 from .inputs import InputGuard, InputLimits, describe_faults
-from .network import Network, weights_path
+from .network import WEIGHTS_DIR, Network, weights_path
 from .road_class import UNKNOWN, road_class
 from .state import restore, snapshot
 
@@ -76,9 +76,11 @@ class FrictionEstimator:
 
     STATE_FIELDS = ("mu_hat", "estimated", "road_class", "valid", "fault_code")
 
-    def __init__(self, params: EstimatorParams | None = None, weights: str | Path | None = None) -> None:
+    def __init__(self, params: EstimatorParams | None = None, weights_dir: str | Path | None = None) -> None:
+        """``weights_dir`` holds the ``input_set_<n>.npz`` files (default: the package's weights/)."""
         self.params = params or EstimatorParams()
-        self.network = Network.load(weights or weights_path(self.params.input_set))
+        directory = WEIGHTS_DIR if weights_dir is None else weights_dir
+        self.network = Network.load(weights_path(self.params.input_set, directory))
         expected = FEATURE_NAMES[: self.params.input_set]
         if self.network.feature_names != expected:
             raise ValueError(

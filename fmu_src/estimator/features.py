@@ -204,8 +204,10 @@ def process_sample(
     """One step of the front end: check the raw sample, then feed the sanitised one to eq. 1-4.
 
     The estimator and :func:`compute_features` both call this, so training and the FMU see the
-    same features.
+    same features. ``t`` is rounded to whole nanoseconds first, so importers that count time
+    differently (fmpy adds floats, libcosim counts integer nanoseconds) give bit-identical results.
     """
+    t = round(t * 1e9) / 1e9
     sample = guard.check(t, vx, omega, pressure, mass)
     extractor.update(t, sample.vx, sample.omega, sample.pressure, sample.mass, sample.wheel_ok)
     return sample

@@ -29,9 +29,9 @@ _ARRAYS = ("W1", "b1", "W2", "b2", "W3", "b3", "W4", "b4", "feature_names", "fea
 _ZIP_DATE = (2026, 1, 1, 0, 0, 0)
 
 
-def weights_path(input_set: int) -> Path:
-    """The shipped weight file of the paper's ``input_set``-input classifier (4, 5 or 6)."""
-    return WEIGHTS_DIR / f"input_set_{int(input_set)}.npz"
+def weights_path(input_set: int, directory: str | Path = WEIGHTS_DIR) -> Path:
+    """The weight file of the paper's ``input_set``-input classifier (4, 5 or 6) in ``directory``."""
+    return Path(directory) / f"input_set_{int(input_set)}.npz"
 
 
 class Network:
