@@ -181,5 +181,9 @@ def replay(
     """Replay ``trace_path`` through ``fmu``, write the estimates CSV to ``out``, return the summary."""
     trace = read_trace(trace_path, fmu_inputs(fmu))
     result, messages = run_fmu(fmu, trace, parameters)
-    write_csv(str(out), result)
+    # Booleans as 0/1: fmpy's write_csv would write True/False, which its read_csv cannot read back.
+    as_csv = result.astype(
+        [(n, np.int64 if result.dtype[n].kind == "b" else result.dtype[n]) for n in result.dtype.names]
+    )
+    write_csv(str(out), as_csv)
     return summarise(trace, result, messages)
