@@ -17,17 +17,18 @@ from roadmu.fmi.c_fmu import build_c_fmu
 from roadmu.fmi.python_fmu import python_builder
 from roadmu.paths import FMU_DIR, REPO_ROOT
 
-VEHICLE_FMUS = REPO_ROOT / "vehicle_fmus"
+VEHICLE_FMUS = REPO_ROOT / "vehicle_fmus"  # the plant: the test car
+FMU_SRC = REPO_ROOT / "fmu_src"  # the estimators and the do-nothing baselines of the benchmarks
 
 
-def _c_builder(name: str) -> Callable[[Path], Path]:
-    return lambda dest: build_c_fmu(VEHICLE_FMUS / name, dest)
+def _c_builder(source_dir: Path) -> Callable[[Path], Path]:
+    return lambda dest: build_c_fmu(source_dir, dest)
 
 
 # Name -> function(dest_dir) -> fmu path, in build order.
 BUILDERS: dict[str, Callable[[Path], Path]] = {
-    "VehicleDynamics": _c_builder("VehicleDynamics"),
-    "EmptyC": _c_builder("EmptyC"),
+    "VehicleDynamics": _c_builder(VEHICLE_FMUS / "VehicleDynamics"),
+    "EmptyC": _c_builder(FMU_SRC / "EmptyC"),
     "FrictionEstimator": python_builder("FrictionEstimator"),
     "EmptyPython": python_builder("EmptyPython"),
 }

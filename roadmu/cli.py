@@ -10,6 +10,7 @@ import sys
 # ``func(args) -> int`` as the parser default.
 COMMAND_MODULES = [
     "roadmu.commands.simulate",
+    "roadmu.commands.scenarios",
     "roadmu.commands.replay",
 ]
 

@@ -2,10 +2,10 @@
 
 Layout of a C FMU's source folder (the same for every one, like the Reference FMUs)::
 
-    vehicle_fmus/<Name>/interface.toml   variables, units, descriptions (the single definition)
-    vehicle_fmus/<Name>/model.h          ModelData: the variables plus internal state
-    vehicle_fmus/<Name>/*.c              the model
-    vehicle_fmus/common/                 the generic FMI 2 wrapper every C FMU shares
+    <Name>/interface.toml        variables, units, descriptions (the single definition)
+    <Name>/model.h               ModelData: the variables plus internal state
+    <Name>/*.c                   the model
+    roadmu/fmi/c_runtime/        the generic FMI 2 wrapper every C FMU shares
 
 The packed FMU holds modelDescription.xml, binaries/linux64/<Name>.so and sources/ (all C
 files, the generated variables.h and the FMI headers' location in fmpy) so that it can be
@@ -30,7 +30,7 @@ from roadmu.fmi.c_variables import c_variables_header
 from roadmu.fmi.interface import load_interface
 from roadmu.fmi.model_description import CoSimulationCapabilities, content_guid, model_description_xml
 
-COMMON_DIR = Path(__file__).resolve().parents[2] / "vehicle_fmus" / "common"
+COMMON_DIR = Path(__file__).resolve().parent / "c_runtime"
 FMI2_HEADERS = Path(fmpy.__file__).parent / "c-code"
 FMI2_HEADER_NAMES = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-fvisibility=default")

@@ -2,7 +2,7 @@
 
 The generated header declares ``ModelVariables`` (one field per FMI variable, named like the
 variable), the value-reference constants ``VR_<name>``, the ``VARIABLES`` table the generic
-FMI 2 wrapper (vehicle_fmus/common/fmi2_cosim.c) uses for get/set, and
+FMI 2 wrapper (roadmu/fmi/c_runtime/fmi2_cosim.c) uses for get/set, and
 ``set_start_values()``. It is written at build time and shipped in the FMU's sources/.
 """
 
