@@ -14,6 +14,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from roadmu.fmi.c_fmu import build_c_fmu
+from roadmu.fmi.native_estimator import native_estimator_builder
 from roadmu.fmi.python_fmu import python_builder
 from roadmu.paths import FMU_DIR, REPO_ROOT
 
@@ -31,6 +32,7 @@ BUILDERS: dict[str, Callable[[Path], Path]] = {
     "EmptyC": _c_builder(FMU_SRC / "EmptyC"),
     "FrictionEstimator": python_builder("FrictionEstimator"),
     "EmptyPython": python_builder("EmptyPython"),
+    "FrictionEstimatorNative": native_estimator_builder(FMU_SRC / "FrictionEstimatorNative"),
 }
 
 

@@ -1,0 +1,121 @@
+/* The per-step estimator, statement for statement as estimator.py (FrictionEstimator.step) and
+ * features.process_sample. */
+#include <math.h>
+#include <stdio.h>
+
+#include "estimator.h"
+
+#define FINITE_POSITIVE(x) (isfinite(x) && (x) > 0)
+
+int estimator_check_params(const EstimatorParams *p, char *error, unsigned size)
+{
+    /* The order of EstimatorParams.__post_init__: input set, mu_default, FeatureParams, InputLimits. */
+    if (p->input_set < INPUT_SET_MIN || p->input_set > INPUT_SET_MAX || !network_for_input_set(p->input_set))
+        snprintf(error, size, "input_set must be one of %s, got %d", INPUT_SETS_TEXT, p->input_set);
+    else if (!isfinite(p->mu_default))
+        snprintf(error, size, "mu_default must be finite, got %g", p->mu_default);
+    else if (p->buffer_length < 2 || p->buffer_length > BUFFER_LENGTH_MAX)
+        snprintf(error, size, "buffer_length must be an integer >= 2 (and <= %d in C), got %d", BUFFER_LENGTH_MAX,
+                 p->buffer_length);
+    else if (!FINITE_POSITIVE(p->wheel_radius))
+        snprintf(error, size, "wheel_radius must be finite and > 0, got %g", p->wheel_radius);
+    else if (!FINITE_POSITIVE(p->sample_time))
+        snprintf(error, size, "sample_time must be finite and > 0, got %g", p->sample_time);
+    else if (!FINITE_POSITIVE(p->brake_pressure_threshold))
+        snprintf(error, size, "brake_pressure_threshold must be finite and > 0, got %g", p->brake_pressure_threshold);
+    else if (!(isfinite(p->brake_release_time) && p->brake_release_time >= 0))
+        snprintf(error, size, "brake_release_time must be >= 0, got %g", p->brake_release_time);
+    else if (!(p->pressure_max > 0))
+        snprintf(error, size, "pressure_max must be > 0, got %g", p->pressure_max);
+    else
+        return 0;
+    return -1;
+}
+
+void estimator_init(Estimator *est, const EstimatorParams *params)
+{
+    int i;
+    est->params = *params;
+    if (est->params.buffer_length < 2) est->params.buffer_length = 2;
+    if (est->params.buffer_length > BUFFER_LENGTH_MAX) est->params.buffer_length = BUFFER_LENGTH_MAX;
+    est->limits.wheel_radius = params->wheel_radius;
+    est->limits.pressure_max = params->pressure_max;
+    est->limits.brake_pressure_threshold = params->brake_pressure_threshold;
+    est->feature_params.wheel_radius = params->wheel_radius;
+    est->feature_params.buffer_length = est->params.buffer_length;
+    est->feature_params.sample_time = params->sample_time;
+    est->feature_params.brake_pressure_threshold = params->brake_pressure_threshold;
+    est->feature_params.brake_release_time = params->brake_release_time;
+    guard_reset(&est->guard);
+    features_reset(&est->features);
+    for (i = 0; i < N_WHEELS; i++) {
+        est->mu_hat[i] = params->mu_default;
+        est->estimated[i] = 0;
+        est->road_class[i] = ROAD_CLASS_UNKNOWN;
+        est->valid[i] = 0;
+    }
+    est->fault_code = 0;
+}
+
+/* road_class.py: ROAD_CLASS_FIRST + the number of boundaries <= mu (searchsorted, side="right"). */
+static int road_class_of(double mu)
+{
+    int code = ROAD_CLASS_FIRST, i;
+    for (i = 0; i < N_ROAD_CLASS_BOUNDARIES; i++) code += ROAD_CLASS_BOUNDARIES[i] <= mu;
+    return code;
+}
+
+int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHEELS],
+                   const double pressure[N_WHEELS], double mass, CheckedSample *sample, EstimatorEvent *event)
+{
+    FeatureState *fs = &est->features;
+    const long long before = fs->sample_index;
+    /* process_sample: time rounded to whole nanoseconds (round half to even, as Python's round). */
+    const double t_ns = nearbyint(t * 1e9) / 1e9;
+    int pushed, i;
+
+    guard_check(&est->guard, &est->limits, t_ns, vx, omega, pressure, mass, sample);
+    features_update(fs, &est->feature_params, t_ns, sample->vx, sample->omega, sample->pressure, sample->mass,
+                    sample->wheel_ok);
+    pushed = fs->sample_index != before;
+    if (fs->any_updated) {
+        const NetworkWeights *net = network_for_input_set(est->params.input_set);
+        for (i = 0; i < N_WHEELS; i++) {
+            if (fs->updated[i] && net) {
+                est->mu_hat[i] = network_evaluate(net, i, fs->features[i]);
+                est->estimated[i] = 1;
+            }
+            est->road_class[i] = est->estimated[i] ? road_class_of(est->mu_hat[i]) : ROAD_CLASS_UNKNOWN;
+        }
+    }
+    /* Validity changes only with a new sample or a fault (present or just cleared). */
+    if (pushed || sample->fault_code || est->fault_code) {
+        for (i = 0; i < N_WHEELS; i++)
+            est->valid[i] = fs->braking && fs->published[i] && sample->wheel_ok[i] &&
+                            fs->clean[i] >= est->params.buffer_length;
+    }
+    *event = EVENT_NONE;
+    if (sample->fault_code != est->fault_code) {
+        *event = sample->fault_code ? EVENT_FAULT : EVENT_CLEARED;
+        est->fault_code = sample->fault_code;
+    }
+    return sample->fault_code;
+}
+
+void estimator_message(const Estimator *est, double t, EstimatorEvent event, const CheckedSample *sample,
+                       char *text, unsigned size)
+{
+    char faults[256];
+    if (event == EVENT_FAULT) {
+        guard_describe_faults(sample->fault_code, faults, sizeof faults);
+        snprintf(text, size,
+                 "t = %.6g s: implausible input (%s: %s); affected wheels hold their estimate and are flagged not "
+                 "valid",
+                 t, faults, sample->problems);
+    } else if (event == EVENT_CLEARED) {
+        snprintf(text, size, "t = %.6g s: inputs plausible again; estimates resume after %d clean samples", t,
+                 est->params.buffer_length);
+    } else if (size) {
+        text[0] = '\0';
+    }
+}

@@ -1,0 +1,62 @@
+/* The whole per-step friction estimator (mirrors fmu_src/estimator/estimator.py), free of FMI:
+ * an ECU integration calls estimator_init once and estimator_step every cycle.
+ *
+ * Each step checks the raw inputs (guard.c), feeds the sanitised sample to eq. 1-4 (preprocessing.c)
+ * and, for the wheels whose features were refreshed, runs the eq. 5 network (network.c).
+ * Outputs per wheel (fl, fr, rl, rr): mu_hat [1], held outside the braking window and mu_default
+ * before the wheel's first estimate; valid, true while the estimate is backed by the current
+ * braking; road_class (0 until the first estimate, then 1 ice .. 4 asphalt); and fault_code.
+ */
+#ifndef ESTIMATOR_H
+#define ESTIMATOR_H
+
+#include "preprocessing.h"
+#include "guard.h"
+#include "network.h"
+
+typedef struct {
+    double wheel_radius;             /* [m] */
+    int input_set;                   /* 4, 5 or 6: the paper's Fig. 1 classifiers */
+    int buffer_length;               /* the paper's N */
+    double sample_time;              /* [s] */
+    double brake_pressure_threshold; /* [bar] */
+    double brake_release_time;       /* [s] */
+    double mu_default;               /* [1] */
+    double pressure_max;             /* [bar] */
+} EstimatorParams;
+
+/* What a step changed in the fault state, for the log (estimator.py's _report). */
+typedef enum { EVENT_NONE = 0, EVENT_FAULT, EVENT_CLEARED } EstimatorEvent;
+
+/* Plain data: a byte copy is a complete snapshot (the network is looked up by input_set). */
+typedef struct {
+    EstimatorParams params;
+    GuardLimits limits;
+    FeatureParams feature_params;
+    GuardState guard;
+    FeatureState features;
+    double mu_hat[N_WHEELS];
+    int estimated[N_WHEELS];
+    int road_class[N_WHEELS];
+    int valid[N_WHEELS];
+    int fault_code;
+} Estimator;
+
+/* Check `params` as EstimatorParams.__post_init__ does. Returns 0 if they are valid, else writes
+ * the first problem (worded as the Python ValueError) into `error` and returns -1. */
+int estimator_check_params(const EstimatorParams *params, char *error, unsigned size);
+
+/* Start from scratch with `params` (checked or not: invalid ones are clamped to stay safe). */
+void estimator_init(Estimator *est, const EstimatorParams *params);
+
+/* Process the raw inputs at time t [s]: vx [m/s], omega [rad/s], pressure [bar], mass [kg].
+ * Returns the fault code (0: plausible); `sample` receives the checked sample (its problem list
+ * is the log text), `event` whether a fault appeared or changed, or cleared. */
+int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHEELS],
+                   const double pressure[N_WHEELS], double mass, CheckedSample *sample, EstimatorEvent *event);
+
+/* The log message of `event` at time t [s], worded as estimator.py's. */
+void estimator_message(const Estimator *est, double t, EstimatorEvent event, const CheckedSample *sample,
+                       char *text, unsigned size);
+
+#endif /* ESTIMATOR_H */

@@ -1,0 +1,88 @@
+/* FrictionEstimatorNative: the FMI side of the estimator (estimator.c), like FrictionEstimator.py.
+ *
+ * Inputs are read at the start of each step (model_do_step(t, h) processes the sample at t, as the
+ * Python FMU's do_step does); outputs hold the result of the last step. Bad input: when a fault
+ * appears or changes, the message of estimator.py is logged with fmi2Warning (category
+ * logStatusWarning) and fmi2DoStep returns fmi2Warning, which pythonfmu cannot do; while the fault
+ * lasts, input_fault and input_fault_code say so and the steps return fmi2OK (the FMI 2 standard
+ * ties a warning status to a logged message). The recovery is logged with fmi2OK (logAll).
+ * Invalid parameters fail fmi2ExitInitializationMode with the Python FMU's message.
+ */
+#include "fmu_model.h"
+
+static EstimatorParams params_of(const ModelVariables *v)
+{
+    EstimatorParams p;
+    p.wheel_radius = v->wheel_radius;
+    p.input_set = v->input_set;
+    p.buffer_length = v->buffer_length;
+    p.sample_time = v->sample_time;
+    p.brake_pressure_threshold = v->brake_pressure_threshold;
+    p.brake_release_time = v->brake_release_time;
+    p.mu_default = v->mu_default;
+    p.pressure_max = v->pressure_max;
+    return p;
+}
+
+static void write_outputs(ModelData *model)
+{
+    ModelVariables *v = &model->var;
+    const Estimator *est = &model->estimator;
+    v->mu_hat_fl = est->mu_hat[0];
+    v->mu_hat_fr = est->mu_hat[1];
+    v->mu_hat_rl = est->mu_hat[2];
+    v->mu_hat_rr = est->mu_hat[3];
+    v->mu_valid_fl = est->valid[0];
+    v->mu_valid_fr = est->valid[1];
+    v->mu_valid_rl = est->valid[2];
+    v->mu_valid_rr = est->valid[3];
+    v->road_class_fl = est->road_class[0];
+    v->road_class_fr = est->road_class[1];
+    v->road_class_rl = est->road_class[2];
+    v->road_class_rr = est->road_class[3];
+    v->braking = est->features.braking;
+    v->input_fault = est->fault_code != 0;
+    v->input_fault_code = est->fault_code;
+}
+
+void model_reset(ModelData *model)
+{
+    EstimatorParams params;
+    set_start_values(&model->var);
+    params = params_of(&model->var);
+    estimator_init(&model->estimator, &params);
+    write_outputs(model);
+}
+
+fmi2Status model_initialize(ModelData *model, const FmuLogger *log)
+{
+    const EstimatorParams params = params_of(&model->var);
+    char error[256];
+    if (estimator_check_params(&params, error, sizeof error) != 0) {
+        fmu_log(log, fmi2Error, "logStatusError", "%s", error);
+        return fmi2Error;
+    }
+    estimator_init(&model->estimator, &params);
+    write_outputs(model);
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(ModelData *model, double time, double step, const FmuLogger *log)
+{
+    const ModelVariables *v = &model->var;
+    const double omega[N_WHEELS] = {v->omega_fl, v->omega_fr, v->omega_rl, v->omega_rr};
+    const double pressure[N_WHEELS] = {v->p_fl, v->p_fr, v->p_rl, v->p_rr};
+    CheckedSample sample;
+    EstimatorEvent event;
+    fmi2Status status = fmi2OK;
+    (void)step;
+    estimator_step(&model->estimator, time, v->vx, omega, pressure, v->mass, &sample, &event);
+    if (event != EVENT_NONE) {
+        char message[1000];
+        estimator_message(&model->estimator, time, event, &sample, message, sizeof message);
+        status = event == EVENT_FAULT ? fmi2Warning : fmi2OK;
+        fmu_log(log, status, status == fmi2Warning ? "logStatusWarning" : "logAll", "%s", message);
+    }
+    write_outputs(model);
+    return status;
+}

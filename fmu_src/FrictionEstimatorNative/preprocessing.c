@@ -1,0 +1,126 @@
+/* Eq. 1-4, statement for statement as features.py (FeatureExtractor.update, _push, _track_braking):
+ * the decisions (grid index, window, braking onset and end) use the same double operations in the
+ * same order, so they switch at exactly the same samples as the Python estimator. */
+#include <math.h>
+
+#include "preprocessing.h"
+
+void features_reset(FeatureState *state)
+{
+    int i, j;
+    state->t0 = NAN;
+    state->sample_index = -1;
+    state->prev_t = NAN;
+    state->prev_vx = 0.0;
+    state->head = 0;
+    state->braking = 0;
+    state->v0 = 0.0;
+    state->release_since = NAN;
+    state->any_updated = 0;
+    for (i = 0; i < N_WHEELS; i++) {
+        state->prev_p[i] = 0.0;
+        state->prev_ok[i] = 0;
+        state->clean[i] = 0;
+        state->published[i] = 0;
+        state->updated[i] = 0;
+        for (j = 0; j < N_FEATURES; j++) state->features[i][j] = 0.0;
+    }
+    for (i = 0; i < BUFFER_LENGTH_MAX; i++)
+        for (j = 0; j < N_BUFFER_COLUMNS; j++) state->buffer[i][j] = 0.0;
+}
+
+static double clip_unit(double x) { return x < -1.0 ? -1.0 : (x > 1.0 ? 1.0 : x); }
+
+static void push(FeatureState *s, const FeatureParams *params, double t, double vx, const double omega[N_WHEELS],
+                 const double pressure[N_WHEELS], const int wheel_ok[N_WHEELS])
+{
+    const double dt = t - s->prev_t;
+    const int has_prev = dt > 0; /* false on the first push (prev_t is NaN) */
+    const double speed = fabs(vx) > SLIP_SPEED_FLOOR ? fabs(vx) : SLIP_SPEED_FLOOR;
+    const double scale = 1.0 / speed;
+    const int n = params->buffer_length;
+    double *row = s->buffer[s->head];
+    int i;
+    row[0] = has_prev ? (vx - s->prev_vx) / dt : 0.0;
+    for (i = 0; i < N_WHEELS; i++) {
+        row[1 + i] = clip_unit((vx - omega[i] * params->wheel_radius) * scale);
+        row[5 + i] = pressure[i];
+        row[9 + i] = has_prev ? (pressure[i] - s->prev_p[i]) / dt : 0.0;
+    }
+    s->head = (s->head + 1) % n;
+    for (i = 0; i < N_WHEELS; i++) {
+        /* An entry is usable if this sample and (for the gradients) the previous one are. */
+        const int ok = wheel_ok[i] != 0;
+        s->clean[i] = has_prev && ok && s->prev_ok[i] ? (s->clean[i] + 1 < n ? s->clean[i] + 1 : n) : 0;
+        s->prev_p[i] = pressure[i];
+        s->prev_ok[i] = ok;
+    }
+    s->prev_t = t;
+    s->prev_vx = vx;
+}
+
+static void track_braking(FeatureState *s, const FeatureParams *params, double t, double vx,
+                          const double pressure[N_WHEELS])
+{
+    double largest = pressure[0];
+    int i;
+    for (i = 1; i < N_WHEELS; i++)
+        if (pressure[i] > largest) largest = pressure[i];
+    if (largest >= params->brake_pressure_threshold) {
+        s->release_since = NAN;
+        if (!s->braking) {
+            s->braking = 1;
+            s->v0 = vx;
+            for (i = 0; i < N_WHEELS; i++) s->published[i] = 0;
+        }
+    } else if (s->braking) {
+        if (isnan(s->release_since)) s->release_since = t;
+        if (t - s->release_since >= params->brake_release_time - GRID_TOLERANCE * params->sample_time) {
+            s->braking = 0;
+            s->release_since = NAN;
+        }
+    }
+}
+
+int features_update(FeatureState *s, const FeatureParams *params, double t, double vx,
+                    const double omega[N_WHEELS], const double pressure[N_WHEELS], double mass,
+                    const int wheel_ok[N_WHEELS])
+{
+    double k;
+    int i, any_ready = 0, ready[N_WHEELS];
+    if (s->any_updated) {
+        for (i = 0; i < N_WHEELS; i++) s->updated[i] = 0;
+        s->any_updated = 0;
+    }
+    if (isnan(s->t0)) s->t0 = t;
+    k = floor((t - s->t0) / params->sample_time + GRID_TOLERANCE);
+    if (k <= (double)s->sample_index) return 0;
+    s->sample_index = (long long)k;
+    push(s, params, t, vx, omega, pressure, wheel_ok);
+    track_braking(s, params, t, vx, pressure);
+    if (s->braking && V_STOP < vx && vx < WINDOW_FRACTION * s->v0) {
+        const int n = params->buffer_length;
+        for (i = 0; i < N_WHEELS; i++) any_ready |= ready[i] = s->clean[i] >= n;
+        if (any_ready) {
+            double means[N_BUFFER_COLUMNS] = {0.0};
+            int r, c;
+            /* buffer.mean(axis=0): rows summed in index order, then divided by N */
+            for (r = 0; r < n; r++)
+                for (c = 0; c < N_BUFFER_COLUMNS; c++) means[c] += s->buffer[r][c];
+            for (c = 0; c < N_BUFFER_COLUMNS; c++) means[c] /= n;
+            for (i = 0; i < N_WHEELS; i++) {
+                s->updated[i] = ready[i];
+                if (!ready[i]) continue;
+                s->features[i][0] = s->v0;
+                s->features[i][1] = means[0];
+                s->features[i][2] = means[1 + i];
+                s->features[i][3] = mass;
+                s->features[i][4] = means[5 + i];
+                s->features[i][5] = means[9 + i];
+                s->published[i] = 1;
+            }
+            s->any_updated = 1;
+        }
+    }
+    return 1;
+}

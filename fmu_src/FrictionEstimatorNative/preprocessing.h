@@ -1,0 +1,49 @@
+/* The paper's pre-processing, eq. 1-4, as a streaming per-sample feature extractor (mirrors
+ * fmu_src/estimator/features.py, whose module docstring documents every choice: the text's meaning
+ * of eq. 2-3 (means of slip and pressure), the fixed sample grid, continuously running buffers,
+ * braking onset and end, the window 0.2 km/h < vx < 0.99 V0, the slip denominator floor).
+ *
+ * Per wheel the features are, in this order: V0 [m/s], dVx [m/s2], slip [1], mass [kg],
+ * P [bar], dP [bar/s]. The 4-, 5- and 6-input classifiers use the first 4, 5 or 6.
+ */
+#ifndef PREPROCESSING_H
+#define PREPROCESSING_H
+
+#include "estimator_constants.h"
+
+typedef struct {
+    double wheel_radius;             /* [m] */
+    int buffer_length;               /* the paper's N, 2..BUFFER_LENGTH_MAX */
+    double sample_time;              /* [s] period of the buffer pushes */
+    double brake_pressure_threshold; /* [bar] */
+    double brake_release_time;       /* [s] */
+} FeatureParams;
+
+/* Plain data (no pointers): the FMU state is a byte copy of it. */
+typedef struct {
+    double t0;                /* [s] origin of the sample grid (time of the first update); NaN before */
+    long long sample_index;   /* grid index of the last pushed sample; -1 before */
+    double prev_t, prev_vx, prev_p[N_WHEELS];
+    int prev_ok[N_WHEELS];
+    /* Circular buffer, N rows of dVx, slip[4], P[4], dP[4]; row `head` is overwritten next. */
+    double buffer[BUFFER_LENGTH_MAX][N_BUFFER_COLUMNS];
+    int head;
+    int clean[N_WHEELS];      /* newest buffer entries built from usable samples only (<= N) */
+    int braking;
+    double v0;                /* [m/s] vx at the braking onset */
+    double release_since;     /* [s] since when every pressure is below the threshold; NaN: not */
+    double features[N_WHEELS][N_FEATURES]; /* current, possibly held, features */
+    int published[N_WHEELS];  /* wheels that got features during the current braking */
+    int updated[N_WHEELS];    /* wheels whose features the last update refreshed */
+    int any_updated;
+} FeatureState;
+
+void features_reset(FeatureState *state);
+
+/* Feed one sanitised sample at time t [s]; return 1 if it entered the buffers (a grid point).
+ * vx [m/s], omega [rad/s], pressure [bar], mass [kg]; wheel_ok marks the usable wheels. */
+int features_update(FeatureState *state, const FeatureParams *params, double t, double vx,
+                    const double omega[N_WHEELS], const double pressure[N_WHEELS], double mass,
+                    const int wheel_ok[N_WHEELS]);
+
+#endif /* PREPROCESSING_H */
