@@ -12,6 +12,7 @@ COMMAND_MODULES = [
     "roadmu.commands.simulate",
     "roadmu.commands.scenarios",
     "roadmu.commands.replay",
+    "roadmu.commands.bench",
 ]
 
 

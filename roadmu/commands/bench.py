@@ -1,0 +1,41 @@
+"""``roadmu bench``: per-step cost of the estimator FMUs against their empty baselines, the bare C
+step, and the closed co-simulation speed, side by side in one run (see roadmu/bench/report.py)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from roadmu.bench import report
+from roadmu.paths import FMU_DIR
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "bench", help="benchmark the estimator FMUs (Python and native)", description=__doc__
+    )
+    parser.add_argument("--fmu-dir", type=Path, default=FMU_DIR, help="built FMUs (default: %(default)s)")
+    parser.add_argument(
+        "--steps",
+        type=int,
+        default=100_000,
+        help="trace samples for the per-step costs (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--step", type=float, default=1e-3, help="communication step [s] (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--scenario",
+        action="append",
+        dest="scenarios",
+        metavar="NAME",
+        help="catalogue scenario for the closed loops (repeatable; default: the whole catalogue)",
+    )
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.steps < 1 or args.step <= 0:
+        raise SystemExit("roadmu bench: --steps must be >= 1 and --step > 0")
+    print(report.table(report.run(args.fmu_dir, args.steps, args.step, args.scenarios)))
+    return 0
