@@ -11,7 +11,11 @@ import sys
 COMMAND_MODULES = [
     "roadmu.commands.simulate",
     "roadmu.commands.scenarios",
+    "roadmu.commands.dataset",
+    "roadmu.commands.train",
     "roadmu.commands.replay",
+    "roadmu.commands.evaluate",
+    "roadmu.commands.regress",
     "roadmu.commands.bench",
 ]
 

@@ -78,7 +78,10 @@ class Network:
             return cls({name: data[name] for name in data.files})
 
     def __call__(self, features: np.ndarray) -> np.ndarray:
-        """mu_hat [4] for the raw (unnormalised) features [4, n] of the four wheels."""
+        """mu_hat [..., 4] for the raw (unnormalised) features [..., 4, n] of the four wheels.
+
+        The FMU calls it with one sample [4, n]; training validation with many samples [B, 4, n].
+        """
         h = features / self.feature_max
         (w1, w2, w3, w4), (b1, b2, b3, b4) = self._weights, self._biases
         if self.per_wheel:
@@ -90,7 +93,7 @@ class Network:
             h = np.tanh(h @ w1 + b1)
             h = np.tanh(h @ w2 + b2)
             h = np.tanh(h @ w3 + b3)
-            mu = (h @ w4)[:, 0] + b4[0]
+            mu = (h @ w4)[..., 0] + b4[0]
         low, high = self.output_range
         return np.minimum(np.maximum(mu, low), high)
 

@@ -1,0 +1,73 @@
+"""``roadmu dataset``: simulate the training grid through VehicleDynamics.fmu and cache the samples."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import time
+from pathlib import Path
+
+from roadmu import paths
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "dataset", help="build (or load from the cache) the training dataset", description=__doc__
+    )
+    add_dataset_options(parser)
+    parser.add_argument("--rebuild", action="store_true", help="ignore the cache and simulate again")
+    parser.set_defaults(func=run)
+
+
+def add_dataset_options(parser: argparse.ArgumentParser) -> None:
+    """Options shared by ``roadmu dataset`` and ``roadmu train``."""
+    from roadmu.training.dataset import CACHE_DIR
+    from roadmu.training.grid import GRID_PATH
+
+    parser.add_argument("--grid", type=Path, default=GRID_PATH, help="training grid (default: %(default)s)")
+    parser.add_argument(
+        "--vehicle", type=Path, default=paths.VEHICLE_FMU, help="vehicle FMU (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="parallel simulation processes (default: all cores, %(default)s)",
+    )
+    parser.add_argument(
+        "--cache-dir", type=Path, default=CACHE_DIR, help="dataset cache (default: %(default)s)"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def load_dataset(args: argparse.Namespace, rebuild: bool = False):
+    """The dataset for the command-line options (cached, unless ``rebuild``)."""
+    from roadmu.training.dataset import build_dataset, get_dataset, store
+
+    if rebuild:
+        dataset = build_dataset(args.grid, args.vehicle, args.jobs, progress=not args.no_progress)
+        store(dataset, args.cache_dir)
+        return dataset
+    return get_dataset(args.grid, args.vehicle, args.jobs, args.cache_dir, progress=not args.no_progress)
+
+
+def run(args: argparse.Namespace) -> int:
+    from roadmu.training.dataset import DatasetError
+    from roadmu.training.grid import GridError
+
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(message)s")
+    start = time.perf_counter()
+    try:
+        dataset = load_dataset(args, rebuild=args.rebuild)
+    except (DatasetError, GridError, ValueError) as error:
+        print(f"roadmu dataset: error: {error}")
+        return 2
+    seconds = time.perf_counter() - start
+    runs = dataset.run_names.size
+    print(
+        f"dataset {dataset.key}: {runs} runs ({int(dataset.validation.sum())} held out), "
+        f"{dataset.features.shape[0]} rows, {seconds:.1f} s ({runs / seconds:.1f} runs/s)"
+    )
+    print(f"cache: {args.cache_dir / f'dataset-{dataset.key}.npz'}")
+    return 0

@@ -1,0 +1,75 @@
+"""Training: a small model trained from scratch reaches a stated accuracy on runs it never saw,
+the same seed gives the same weights, and the export is what the estimator loads."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from roadmu.estimator.network import Network  # noqa: E402
+from roadmu.training import dataset as datasets  # noqa: E402
+from roadmu.training.config import TrainConfig  # noqa: E402
+from roadmu.training.export import export  # noqa: E402
+from roadmu.training.grid import load_grid  # noqa: E402
+from roadmu.training.train import class_targets, train_network, validation_table  # noqa: E402
+from training_support import write_grid  # noqa: E402
+
+EPOCHS = 20
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory, vehicle_fmu):
+    directory = tmp_path_factory.mktemp("train_grid")
+    grid_path = write_grid(directory)
+    dataset = datasets.get_dataset(
+        grid_path, vehicle_fmu, jobs=2, cache_dir=directory / "cache", progress=False
+    )
+    config = TrainConfig.load(epochs=EPOCHS, batch_size=256, input_sets=[6])
+    return grid_path, dataset, config
+
+
+@pytest.fixture(scope="module")
+def trained(small):
+    _, dataset, config = small
+    return train_network(dataset, 6, config, progress=False)
+
+
+def test_a_small_model_reaches_the_stated_accuracy_on_held_out_runs(small, trained):
+    _, dataset, _ = small
+    table = {row["mu"]: row for row in validation_table(dataset, trained.arrays)}
+    assert table["all"]["rows"] > 1000
+    # Stated accuracy of this 24-run, 20-epoch model on the runs it did not train on
+    # (measured: MAE 0.06, 10 % outliers overall; 0.03-0.12 MAE per surface).
+    assert table["all"]["mae"] < 0.09
+    assert table["all"]["outlier_share"] < 0.18
+    for mu in (0.1, 0.35, 0.9):
+        assert table[mu]["mae"] < 0.15, table[mu]
+
+
+def test_the_same_seed_gives_the_same_weights(small, trained):
+    _, dataset, config = small
+    again = train_network(dataset, 6, config, progress=False)
+    for name in ("W1", "b1", "W2", "b2", "W3", "b3", "W4", "b4"):
+        np.testing.assert_allclose(again.arrays[name], trained.arrays[name], rtol=0, atol=1e-6)
+
+
+def test_the_export_is_a_weight_file_the_estimator_loads(small, trained, tmp_path):
+    grid_path, dataset, config = small
+    validation = {6: validation_table(dataset, trained.arrays)}
+    card_path = export([trained], dataset, load_grid(grid_path), config, validation, tmp_path)
+    network = Network.load(tmp_path / "input_set_6.npz")
+    assert network.per_wheel == config.per_axle
+    np.testing.assert_array_equal(network.feature_max, config.feature_max)
+    card = json.loads(card_path.read_text())
+    assert card["status"] == "trained" and card["dataset_key"] == dataset.key
+    assert card["seed"] == config.seed and card["torch_version"] == torch.__version__
+    assert card["files"]["input_set_6.npz"]["validation"] == validation[6]
+
+
+def test_class_targets_are_the_papers_reference_values():
+    mu = np.array([0.05, 0.1, 0.2, 0.35, 0.5, 0.65, 0.9, 1.0])
+    np.testing.assert_allclose(class_targets(mu), [0.1, 0.1, 0.35, 0.35, 0.35, 0.65, 0.9, 0.9])

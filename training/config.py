@@ -1,0 +1,58 @@
+"""Training settings (training/config.toml), readable without torch."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from roadmu.estimator.features import FEATURE_NAMES
+
+CONFIG_PATH = Path(__file__).with_name("config.toml")
+TARGETS = ("mu", "class")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Settings of training/config.toml."""
+
+    seed: int
+    input_sets: tuple[int, ...]
+    target: str
+    epochs: int
+    batch_size: int
+    learning_rate: float
+    learning_rate_final: float
+    weight_runs_equally: bool
+    per_axle: bool
+    output_range: tuple[float, float]
+    feature_max: np.ndarray  # in the feature units, FEATURE_NAMES order
+
+    @classmethod
+    def load(cls, path: str | Path = CONFIG_PATH, **overrides) -> TrainConfig:
+        with Path(path).open("rb") as stream:
+            data = tomllib.load(stream)
+        data.update({k: v for k, v in overrides.items() if v is not None})
+        maxima = data["feature_max"]
+        missing = [name for name in FEATURE_NAMES if name not in maxima]
+        if missing:
+            raise ValueError(f"{path}: feature_max lacks {', '.join(missing)}")
+        if data["target"] not in TARGETS:
+            raise ValueError(f"{path}: target must be one of {TARGETS}, got {data['target']!r}")
+        bad_sets = [n for n in data["input_sets"] if n not in (4, 5, 6)]
+        if bad_sets:
+            raise ValueError(f"{path}: input sets are 4, 5 or 6, got {bad_sets}")
+        return cls(
+            seed=int(data["seed"]),
+            input_sets=tuple(int(n) for n in data["input_sets"]),
+            target=data["target"],
+            epochs=int(data["epochs"]),
+            batch_size=int(data["batch_size"]),
+            learning_rate=float(data["learning_rate"]),
+            learning_rate_final=float(data["learning_rate_final"]),
+            weight_runs_equally=bool(data["weight_runs_equally"]),
+            per_axle=bool(data["per_axle"]),
+            output_range=(float(data["output_range"][0]), float(data["output_range"][1])),
+            feature_max=np.array([float(maxima[name]) for name in FEATURE_NAMES]),
+        )

@@ -1,0 +1,266 @@
+"""``roadmu dataset``: the training samples, from the grid's runs of VehicleDynamics.fmu.
+
+Each grid run (training/grid.py) is co-simulated with fmpy (roadmu.cosim) at the estimator's sample
+period, and its recorded signals go through the estimator's own feature code
+(``roadmu.estimator.features.compute_features``, the single source of truth). Every sample at which
+a wheel's features are refreshed (braking, inside the window of eq. 1-4) is one training row.
+
+Runs are spread over processes with a progress bar, and the result is cached on disk under a key
+that hashes the grid file, the vehicle FMU and the estimator's source: change any of them and the
+dataset is rebuilt. A cache entry is an ``.npz`` plus a manifest with its SHA-256; an entry whose
+hash does not match (a corrupted or partial write) is reported and rebuilt, never used.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import multiprocessing
+import os
+import tempfile
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from roadmu.estimator import features as feature_code
+from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
+from roadmu.training.grid import GRID_PATH, Grid, load_grid
+from tqdm import tqdm
+
+from roadmu.cosim import Component, CoSimulation
+from roadmu.paths import REPO_ROOT, VEHICLE_FMU
+
+log = logging.getLogger(__name__)
+
+CACHE_DIR = REPO_ROOT / ".cache" / "datasets"
+FORMAT_VERSION = 1  # bump when the arrays below change meaning
+WHEELS = ("fl", "fr", "rl", "rr")
+ESTIMATOR_SOURCE_DIR = Path(feature_code.__file__).resolve().parent
+# The modules compute_features runs (features.py and what it imports; a test keeps this list complete).
+FEATURE_MODULES = ("features.py", "inputs.py", "state.py")
+
+
+class DatasetError(RuntimeError):
+    """The dataset cannot be built (bad grid, missing FMU, a run that failed)."""
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """Training rows: one per wheel and refreshed sample.
+
+    features [n, 6] in the units of features.FEATURE_NAMES; mu [n] true road mu under the wheel;
+    run [n] index into run_names; wheel [n] 0..3 (fl, fr, rl, rr); time_since_onset [n] s.
+    run_names/run_kinds [runs]; validation [runs] True for held-out runs.
+    """
+
+    features: np.ndarray
+    mu: np.ndarray
+    run: np.ndarray
+    wheel: np.ndarray
+    time_since_onset: np.ndarray
+    run_names: np.ndarray
+    run_kinds: np.ndarray
+    validation: np.ndarray
+    key: str
+
+    def rows(self, validation: bool) -> np.ndarray:
+        """Boolean mask of the rows of the validation (True) or training (False) runs."""
+        return self.validation[self.run] == validation
+
+    def save(self, path: Path) -> None:
+        arrays = {name: getattr(self, name) for name in _ARRAY_FIELDS}
+        np.savez(path, **arrays)
+
+
+_ARRAY_FIELDS = ("features", "mu", "run", "wheel", "time_since_onset", "run_names", "run_kinds", "validation")
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def cache_key(grid: Grid, vehicle_fmu: Path) -> str:
+    """Hash of everything the dataset depends on: grid, vehicle FMU, feature code, format."""
+    digest = hashlib.sha256()
+    digest.update(f"format {FORMAT_VERSION}\n".encode())
+    digest.update(hashlib.sha256(grid.source).digest())
+    digest.update(hashlib.sha256(Path(vehicle_fmu).read_bytes()).digest())
+    for name in FEATURE_MODULES:
+        source = ESTIMATOR_SOURCE_DIR / name
+        digest.update(name.encode())
+        digest.update(hashlib.sha256(source.read_bytes()).digest())
+    return digest.hexdigest()[:20]
+
+
+# ---------------------------------------------------------------- one run
+
+_worker: dict = {}
+
+
+def _init_worker(grid_path: str, vehicle_fmu: str, step: float) -> None:
+    _worker["grid"] = load_grid(grid_path)
+    _worker["cosim"] = CoSimulation([Component(Path(vehicle_fmu), name="VehicleDynamics")], step=step)
+
+
+def _run_one(name: str) -> tuple[str, dict[str, np.ndarray]]:
+    scenario = _worker["grid"].scenarios[name]
+    result = _worker["cosim"].run(
+        scenario.duration, scenario.signals, {"VehicleDynamics": scenario.parameters}
+    )
+    return name, run_rows(result)
+
+
+def run_rows(result: np.ndarray, params: FeatureParams | None = None) -> dict[str, np.ndarray]:
+    """The training rows of one recorded run (a structured array with the vehicle's outputs)."""
+    omega = np.column_stack([result[f"omega_{w}"] for w in WHEELS])
+    pressure = np.column_stack([result[f"p_{w}"] for w in WHEELS])
+    truth = np.column_stack([result[f"mu_{w}"] for w in WHEELS])
+    trace = compute_features(result["time"], result["vx"], omega, pressure, result["mass"], params)
+    sample, wheel = np.nonzero(trace.updated)
+    onset = _onset_times(trace.time, trace.braking)
+    return {
+        "features": trace.features[sample, wheel].astype(np.float32),
+        "mu": truth[sample, wheel].astype(np.float32),
+        "wheel": wheel.astype(np.int8),
+        "time_since_onset": (trace.time[sample] - onset[sample]).astype(np.float32),
+    }
+
+
+def _onset_times(time: np.ndarray, braking: np.ndarray) -> np.ndarray:
+    """For each sample, the time the braking in progress began (NaN outside braking)."""
+    starts = np.flatnonzero(braking & ~np.concatenate([[False], braking[:-1]]))
+    onset = np.full(time.shape, np.nan)
+    for start in starts:
+        end = start + int(np.argmin(braking[start:])) if not braking[start:].all() else len(time)
+        onset[start:end] = time[start]
+    return onset
+
+
+def _iterate_runs(grid: Grid, grid_path: Path, vehicle_fmu: Path, jobs: int) -> Iterator[tuple[str, dict]]:
+    names = sorted(grid.scenarios)
+    args = (str(grid_path), str(vehicle_fmu), grid.step)
+    if jobs <= 1:
+        _init_worker(*args)
+        try:
+            yield from map(_run_one, names)
+        finally:
+            _worker.pop("cosim").close()
+        return
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(jobs, initializer=_init_worker, initargs=args) as pool:
+        yield from pool.imap_unordered(_run_one, names, chunksize=4)
+
+
+def build_dataset(grid_path: Path, vehicle_fmu: Path, jobs: int, progress: bool = True) -> Dataset:
+    """Simulate every grid run and collect its rows (no cache)."""
+    grid = load_grid(grid_path)
+    if not Path(vehicle_fmu).exists():
+        raise DatasetError(f"vehicle FMU not found: {vehicle_fmu} (run `python build.py`)")
+    validation_names = grid.validation_names()
+    names = sorted(grid.scenarios)
+    index = {name: i for i, name in enumerate(names)}
+    parts: list[tuple[int, dict]] = []
+    runs = _iterate_runs(grid, Path(grid_path), Path(vehicle_fmu), jobs)
+    for name, rows in tqdm(runs, total=len(names), desc="dataset runs", unit="run", disable=not progress):
+        parts.append((index[name], rows))
+    parts.sort(key=lambda part: part[0])
+    empty = [names[i] for i, rows in parts if rows["mu"].size == 0]
+    if len(empty) == len(names):
+        raise DatasetError("no run of the grid produced a single braking sample")
+    if empty:
+        log.warning("%d grid runs produced no braking samples, e.g. %s", len(empty), ", ".join(empty[:3]))
+    concat = {key: np.concatenate([rows[key] for _, rows in parts]) for key in parts[0][1]}
+    run = np.concatenate([np.full(rows["mu"].size, i, dtype=np.int32) for i, rows in parts])
+    return Dataset(
+        features=concat["features"],
+        mu=concat["mu"],
+        run=run,
+        wheel=concat["wheel"],
+        time_since_onset=concat["time_since_onset"],
+        run_names=np.array(names),
+        run_kinds=np.array([grid.scenarios[n].kind for n in names]),
+        validation=np.array([n in validation_names for n in names]),
+        key=cache_key(grid, Path(vehicle_fmu)),
+    )
+
+
+# ---------------------------------------------------------------- cache
+
+
+def _paths(key: str, cache_dir: Path) -> tuple[Path, Path]:
+    return cache_dir / f"dataset-{key}.npz", cache_dir / f"dataset-{key}.json"
+
+
+def load_cached(key: str, cache_dir: Path = CACHE_DIR) -> Dataset | None:
+    """The cached dataset of ``key``; None if absent. A corrupted entry is reported and deleted."""
+    data_path, manifest_path = _paths(key, cache_dir)
+    if not data_path.exists() and not manifest_path.exists():
+        return None
+    problem = None
+    try:
+        manifest = json.loads(manifest_path.read_text())
+        if manifest.get("key") != key or manifest.get("format") != FORMAT_VERSION:
+            problem = "its manifest belongs to another dataset"
+        elif manifest.get("sha256") != _sha256(data_path):
+            problem = "its data file does not match the SHA-256 in its manifest (corrupted or partial)"
+        else:
+            with np.load(data_path, allow_pickle=False) as arrays:
+                dataset = Dataset(**{name: arrays[name] for name in _ARRAY_FIELDS}, key=key)
+            if dataset.features.shape != (manifest["rows"], len(FEATURE_NAMES)):
+                problem = "its row count differs from its manifest"
+            else:
+                return dataset
+    except (OSError, ValueError, KeyError) as error:
+        problem = f"it cannot be read ({error})"
+    log.warning("cached dataset %s is unusable: %s; rebuilding it", data_path.name, problem)
+    for path in (data_path, manifest_path):
+        path.unlink(missing_ok=True)
+    return None
+
+
+def store(dataset: Dataset, cache_dir: Path = CACHE_DIR) -> Path:
+    """Write the dataset atomically (temporary file, then rename) with its manifest."""
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    data_path, manifest_path = _paths(dataset.key, cache_dir)
+    with tempfile.NamedTemporaryFile(dir=cache_dir, suffix=".npz", delete=False) as handle:
+        temporary = Path(handle.name)
+    try:
+        dataset.save(temporary)
+        manifest = {
+            "key": dataset.key,
+            "format": FORMAT_VERSION,
+            "sha256": _sha256(temporary),
+            "rows": int(dataset.features.shape[0]),
+            "runs": int(dataset.run_names.size),
+        }
+        os.replace(temporary, data_path)
+    finally:
+        temporary.unlink(missing_ok=True)
+    manifest_path.write_text(json.dumps(manifest, indent=1) + "\n")
+    return data_path
+
+
+def get_dataset(
+    grid_path: Path = GRID_PATH,
+    vehicle_fmu: Path = VEHICLE_FMU,
+    jobs: int | None = None,
+    cache_dir: Path = CACHE_DIR,
+    progress: bool = True,
+) -> Dataset:
+    """The dataset of this grid, FMU and feature code: from the cache, or built and cached."""
+    if not Path(vehicle_fmu).exists():
+        raise DatasetError(f"vehicle FMU not found: {vehicle_fmu} (run `python build.py`)")
+    key = cache_key(load_grid(grid_path), Path(vehicle_fmu))
+    cached = load_cached(key, cache_dir)
+    if cached is not None:
+        log.info("dataset %s from the cache (%d rows)", key, cached.features.shape[0])
+        return cached
+    dataset = build_dataset(grid_path, vehicle_fmu, jobs or os.cpu_count() or 1, progress)
+    store(dataset, cache_dir)
+    return dataset

@@ -1,0 +1,101 @@
+"""Write trained networks into the estimator's resources: weight files plus the model card.
+
+The files go to roadmu.estimator's weights/ folder (or another folder for experiments), in the
+format roadmu.estimator.network reads; ``python build.py`` then packs them into the FMUs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+import torch
+from roadmu.estimator.features import FEATURE_NAMES, FEATURE_UNITS
+from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, save_weights
+from roadmu.training.config import TrainConfig
+from roadmu.training.dataset import Dataset
+from roadmu.training.grid import Grid
+from roadmu.training.train import TrainedNetwork
+
+PAPER_TABLE_1 = {"ice": 0.01, "snow": 0.025, "asphalt": 0.0295}  # max outlier shares on training data
+
+
+def grid_description(grid: Grid) -> dict:
+    """What the training runs cover, for the model card."""
+    scenarios = list(grid.scenarios.values())
+    mus = sorted({round(float(s.parameters[k]), 3) for s in scenarios for k in ("mu_left", "mu_right")})
+    speeds = sorted({s.speed_kmh for s in scenarios})
+    masses = sorted({round(float(s.parameters["vehicle_mass"]), 1) for s in scenarios})
+    kinds: dict[str, int] = {}
+    for scenario in scenarios:
+        kinds[scenario.kind] = kinds.get(scenario.kind, 0) + 1
+    return {
+        "runs": len(scenarios),
+        "runs_by_kind": kinds,
+        "road_mu": mus,
+        "speed_kmh": speeds,
+        "vehicle_mass_kg": masses,
+        "communication_step_s": grid.step,
+        "vehicle": "VehicleDynamics.fmu (roadmu), sensor noise on vx, wheel speeds and pressures",
+        "split": f"{grid.validation_share:.0%} of the runs held out for validation, drawn by run (seed {grid.seed})",
+    }
+
+
+def export(
+    trained: Sequence[TrainedNetwork],
+    dataset: Dataset,
+    grid: Grid,
+    config: TrainConfig,
+    validation: dict[int, list[dict]],
+    out_dir: Path = WEIGHTS_DIR,
+) -> Path:
+    """Write ``input_set_<n>.npz`` for every trained network and ``model_card.json``; return the card."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = {}
+    for network in trained:
+        path = out_dir / f"input_set_{network.input_set}.npz"
+        data = save_weights(path, network.arrays)
+        files[path.name] = {
+            "input_set": network.input_set,
+            "features": list(FEATURE_NAMES[: network.input_set]),
+            "feature_units": list(FEATURE_UNITS[: network.input_set]),
+            "feature_max": [float(v) for v in network.arrays["feature_max"]],
+            "shared_across_wheels": not config.per_axle,
+            "per_axle": config.per_axle,
+            "sha256": hashlib.sha256(data).hexdigest(),
+            "final_training_mse": [round(float(v), 6) for v in network.final_losses],
+            "training_seconds": round(network.seconds, 1),
+            "validation": validation[network.input_set],
+        }
+    card = {
+        "status": "trained",
+        "summary": (
+            "Trained by `roadmu train` on the `roadmu dataset` grid: the paper's eq. 5 networks (4-, 5- and "
+            "6-input) fitted in torch on features from the estimator's own feature code."
+        ),
+        "network": f"eq. 5: 3 hidden layers of {HIDDEN} tanh neurons + 1 linear output (40 neurons)",
+        "weights": "one network per axle (front: fl, fr; rear: rl, rr)"
+        if config.per_axle
+        else "shared by the wheels",
+        "target": {"mu": "the true road mu under the wheel", "class": "the paper's class reference values"}[
+            config.target
+        ],
+        "training_data": grid_description(grid),
+        "dataset_key": dataset.key,
+        "dataset_rows": int(dataset.features.shape[0]),
+        "seed": config.seed,
+        "epochs": config.epochs,
+        "torch_version": torch.__version__,
+        "validation_note": (
+            "Per true road mu of the held-out runs: share of estimates outside the paper's band (ice < 0.2, "
+            "snow 0.2-0.5, asphalt > 0.8, else +/- 0.1) and mean absolute error, over every sample at which "
+            "the features are refreshed (braking, inside the eq. 1-4 window). Paper Table 1 (training data): "
+            f"{PAPER_TABLE_1}."
+        ),
+        "files": files,
+    }
+    card_path = out_dir / "model_card.json"
+    card_path.write_text(json.dumps(card, indent=2, sort_keys=True) + "\n")
+    return card_path

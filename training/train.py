@@ -1,0 +1,189 @@
+"""``roadmu train``: fit the 4-, 5- and 6-input networks of eq. 5 on the dataset, seeded, on the CPU.
+
+Training and validation are split by run (Grid.validation_names), never by sample: neighbouring
+samples of one run are near duplicates. The exported numpy weights, not the torch model, are
+validated, so the figures describe exactly what the FMU computes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from roadmu.estimator.network import Network
+from roadmu.training.config import TrainConfig
+from roadmu.training.dataset import Dataset
+from roadmu.training.model import FrictionNetwork
+from tqdm import tqdm
+
+from roadmu.metrics import ASPHALT_MIN, ICE_MAX, SNOW_MAX, Score
+
+CLASS_REFERENCE = {"ice": 0.1, "snow": 0.35, "asphalt": 0.9}  # the paper's reference values
+
+
+def class_targets(mu: np.ndarray) -> np.ndarray:
+    """The paper's class reference value of each true mu (the true mu between the classes)."""
+    return np.where(
+        mu < ICE_MAX,
+        CLASS_REFERENCE["ice"],
+        np.where(
+            mu <= SNOW_MAX,
+            CLASS_REFERENCE["snow"],
+            np.where(mu > ASPHALT_MIN, CLASS_REFERENCE["asphalt"], mu),
+        ),
+    ).astype(np.float32)
+
+
+def _row_weights(dataset: Dataset, rows: np.ndarray, equal_runs: bool) -> np.ndarray:
+    if not equal_runs:
+        return np.ones(rows.sum(), dtype=np.float32)
+    runs = dataset.run[rows]
+    counts = np.bincount(runs, minlength=dataset.run_names.size).astype(np.float64)
+    weights = 1.0 / counts[runs]
+    return (weights / weights.mean()).astype(np.float32)
+
+
+@dataclass
+class TrainedNetwork:
+    """A trained input set: its weight-file arrays, final training loss (weighted MSE) of each fitted
+    network (one, or front and rear) and training time [s]."""
+
+    input_set: int
+    arrays: dict[str, np.ndarray]
+    final_losses: list[float]
+    seconds: float
+
+
+AXLES = {"front": (0, 1), "rear": (2, 3)}  # wheel indices fl, fr | rl, rr
+
+
+def train_network(
+    dataset: Dataset, input_set: int, config: TrainConfig, progress: bool = True
+) -> TrainedNetwork:
+    """Fit the ``input_set``-input classifier on the dataset's training runs (deterministic per seed).
+
+    With ``config.per_axle`` one network is fitted for the front and one for the rear wheels (the
+    brake gains differ, so the same pressure means a different torque) and exported as one set per
+    wheel (fl = fr, rl = rr); otherwise one network is shared by the four wheels.
+    """
+    start = time.perf_counter()
+    if not config.per_axle:
+        rows = dataset.rows(validation=False)
+        arrays, losses = _fit(
+            dataset, rows, input_set, config, config.seed + input_set, progress, "all wheels"
+        )
+        return TrainedNetwork(input_set, arrays, [losses[-1]], time.perf_counter() - start)
+    fitted = {}
+    losses = []
+    for offset, (axle, wheels) in enumerate(AXLES.items()):
+        rows = dataset.rows(validation=False) & np.isin(dataset.wheel, wheels)
+        fitted[axle], axle_losses = _fit(
+            dataset, rows, input_set, config, config.seed + 10 * input_set + offset, progress, axle
+        )
+        losses.append(axle_losses[-1])
+    arrays = dict(fitted["front"])
+    for name in ("W1", "b1", "W2", "b2", "W3", "b3", "W4", "b4"):
+        front, rear = fitted["front"][name], fitted["rear"][name]
+        arrays[name] = np.stack([front, front, rear, rear])
+    return TrainedNetwork(input_set, arrays, losses, time.perf_counter() - start)
+
+
+def _fit(
+    dataset: Dataset,
+    rows: np.ndarray,
+    input_set: int,
+    config: TrainConfig,
+    seed: int,
+    progress: bool,
+    label: str,
+) -> tuple[dict[str, np.ndarray], list[float]]:
+    torch.manual_seed(seed)
+    torch.use_deterministic_algorithms(True)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # a tiny network: one thread is fastest and bit-reproducible
+    try:
+        features = torch.from_numpy(np.ascontiguousarray(dataset.features[rows, :input_set]))
+        mu = dataset.mu[rows]
+        target = torch.from_numpy(mu if config.target == "mu" else class_targets(mu))
+        weights = torch.from_numpy(_row_weights(dataset, rows, config.weight_runs_equally))
+        model = FrictionNetwork(input_set, config.feature_max)
+        optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
+        total_steps = config.epochs * math.ceil(features.shape[0] / config.batch_size)
+        schedule = torch.optim.lr_scheduler.CosineAnnealingLR(
+            optimiser, T_max=total_steps, eta_min=config.learning_rate_final
+        )
+        generator = torch.Generator().manual_seed(seed)
+        losses = []
+        bar = tqdm(
+            range(config.epochs), desc=f"train {input_set}-input, {label}", unit="epoch", disable=not progress
+        )
+        for _ in bar:
+            order = torch.randperm(features.shape[0], generator=generator)
+            epoch_loss = 0.0
+            for first in range(0, features.shape[0], config.batch_size):
+                batch = order[first : first + config.batch_size]
+                optimiser.zero_grad()
+                error = model(features[batch]) - target[batch]
+                loss = torch.mean(weights[batch] * error * error)
+                loss.backward()
+                optimiser.step()
+                schedule.step()
+                epoch_loss += float(loss.detach()) * batch.numel()
+            losses.append(epoch_loss / features.shape[0])
+            bar.set_postfix(rmse=f"{math.sqrt(losses[-1]):.3f}")
+        return model.export_arrays(config.output_range), losses
+    finally:
+        torch.set_num_threads(threads)
+
+
+def predict(arrays: dict[str, np.ndarray], features: np.ndarray, wheel: np.ndarray) -> np.ndarray:
+    """The estimator's own numpy network on rows of raw features [n, >= input_set] of ``wheel`` [n].
+
+    Rows are grouped by wheel and fed to ``Network`` four at a time in the wheel's slot, so this is
+    exactly the computation the FMU runs.
+    """
+    network = Network(arrays)
+    n = network.input_set
+    estimate = np.empty(features.shape[0])
+    for slot in range(4):
+        rows = np.flatnonzero(wheel == slot)
+        if rows.size == 0:
+            continue
+        block = np.zeros((rows.size, 4, n))
+        block[:, slot, :] = features[rows, :n]
+        estimate[rows] = network(block)[:, slot]
+    return estimate
+
+
+def validation_table(dataset: Dataset, arrays: dict[str, np.ndarray]) -> list[dict]:
+    """Per true-mu surface of the held-out runs: rows, outlier share, MAE (exported numpy network)."""
+    rows = dataset.rows(validation=True)
+    estimate = predict(arrays, dataset.features[rows], dataset.wheel[rows])
+    truth = dataset.mu[rows].astype(np.float64)
+    table = []
+    for mu in np.unique(np.round(truth, 3)):
+        here = np.isclose(truth, mu, atol=1e-3)
+        score = Score.of(estimate[here], truth[here])
+        table.append(
+            {
+                "mu": float(mu),
+                "rows": score.samples,
+                "outlier_share": score.outlier_share,
+                "outliers": int(round(score.outlier_share * score.samples)),
+                "mae": score.mae,
+            }
+        )
+    overall = Score.of(estimate, truth)
+    table.append(
+        {
+            "mu": "all",
+            "rows": overall.samples,
+            "outlier_share": overall.outlier_share,
+            "outliers": int(round(overall.outlier_share * overall.samples)),
+            "mae": overall.mae,
+        }
+    )
+    return table
