@@ -1,0 +1,165 @@
+"""Closed-loop runs of catalogue scenarios in fresh worker processes, for evaluate and regress.
+
+Each scenario runs as ONE co-simulation of VehicleDynamics.fmu and one FrictionEstimator instance per
+requested input set (instances ``set4``, ``set5``, ``set6`` with the ``input_set`` parameter), all
+connected to the vehicle by name. The runs happen in fresh worker interpreters (``python -m roadmu.batch``), never in
+the calling one: pythonfmu FMUs share their host's sys.modules (shared/TOOLCHAIN.md). Each worker
+loads the FMUs once and runs its share of the scenarios, split by simulated time, longest first.
+
+A run's record keeps the vehicle signals the scoring and the plots need and every estimator output,
+renamed ``set<n>.<output>`` whatever prefix the co-simulation gave it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+WHEELS = ("fl", "fr", "rl", "rr")
+VEHICLE_COLUMNS = (
+    "p_demand", "vx", "vx_true", "x", "abs_active",
+    *(f"{prefix}_{w}" for prefix in ("omega", "p", "mu", "slip") for w in WHEELS),
+)  # fmt: skip
+VEHICLE_INSTANCE = "VehicleDynamics"
+
+
+def instance_name(input_set: int) -> str:
+    """The estimator instance that runs the ``input_set``-input classifier."""
+    return f"set{int(input_set)}"
+
+
+def estimator_column(input_set: int, output: str) -> str:
+    """The record column of estimator output ``output`` of the ``input_set``-input instance."""
+    return f"{instance_name(input_set)}.{output}"
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """What the runs need: the FMUs, the input sets, the communication ``step`` [s] and the
+    ``decimation`` of the record (every n-th communication point)."""
+
+    vehicle_fmu: Path
+    estimator_fmu: Path
+    input_sets: tuple[int, ...] = (4, 5, 6)
+    step: float = 1e-3
+    decimation: int = 1
+
+
+def _partition(durations: dict[str, float], jobs: int) -> list[list[str]]:
+    """Longest run first onto the least-loaded worker."""
+    loads = [0.0] * jobs
+    parts: list[list[str]] = [[] for _ in range(jobs)]
+    for name in sorted(durations, key=lambda n: -durations[n]):
+        k = loads.index(min(loads))
+        parts[k].append(name)
+        loads[k] += durations[name]
+    return [p for p in parts if p]
+
+
+def _trim(result: np.ndarray, cosim) -> np.ndarray:
+    names = result.dtype.names
+    columns = {"time": "time", **{c: c for c in VEHICLE_COLUMNS if c in names}}
+    for slave in cosim.slaves[1:]:
+        for output in slave.output_names():
+            prefixed = f"{slave.name}.{output}"
+            columns[prefixed] = prefixed if prefixed in names else output
+    trimmed = np.empty(len(result), dtype=[(new, result.dtype[old]) for new, old in columns.items()])
+    for new, old in columns.items():
+        trimmed[new] = result[old]
+    return trimmed
+
+
+def _worker(spec: dict, out_dir: Path) -> None:
+    """Run ``spec["names"]``, save each record as ``out_dir/<name>.npy`` and print its name."""
+    from roadmu.cosim import Component, CoSimulation
+    from roadmu.scenarios import get_scenario
+
+    components = [Component(Path(spec["vehicle_fmu"]), name=VEHICLE_INSTANCE)]
+    components += [
+        Component(Path(spec["estimator_fmu"]), name=instance_name(n), parameters={"input_set": n})
+        for n in spec["input_sets"]
+    ]
+    with CoSimulation(components, step=spec["step"], decimation=spec["decimation"]) as cosim:
+        for name in spec["names"]:
+            scenario = get_scenario(name)
+            result = cosim.run(scenario.duration, scenario.signals, {VEHICLE_INSTANCE: scenario.parameters})
+            np.save(out_dir / f"{name}.npy", _trim(result, cosim), allow_pickle=False)
+            print(name, flush=True)
+
+
+def default_jobs() -> int:
+    """Worker processes to use: two, or one on a single-core machine."""
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+def run_scenarios(
+    setup: RunSetup, names: Sequence[str], jobs: int | None = None, progress: bool = True
+) -> dict[str, np.ndarray]:
+    """Run the catalogue scenarios ``names``; return name -> record, in the order of ``names``.
+
+    ``jobs`` worker processes (default: ``default_jobs()``), each a fresh ``python -m roadmu.batch``;
+    ``progress`` shows a tqdm bar of simulated seconds on stderr. A failing worker raises
+    ``BatchError`` quoting its error output (e.g. the FMU log of an FMI error).
+    """
+    from roadmu.scenarios import get_scenario
+
+    for fmu in (setup.vehicle_fmu, setup.estimator_fmu):
+        if not Path(fmu).exists():
+            raise FileNotFoundError(f"{fmu} not found; build the FMUs with: python build.py")
+    durations = {name: get_scenario(name).duration for name in names}
+    parts = _partition(durations, max(1, min(jobs or default_jobs(), len(names))))
+    with tempfile.TemporaryDirectory(prefix="roadmu-batch-") as tmp:
+        workers = []
+        for part in parts:
+            spec = {
+                "vehicle_fmu": str(Path(setup.vehicle_fmu).resolve()),
+                "estimator_fmu": str(Path(setup.estimator_fmu).resolve()),
+                "input_sets": [int(n) for n in setup.input_sets],
+                "step": setup.step,
+                "decimation": setup.decimation,
+                "names": part,
+            }
+            workers.append(subprocess.Popen(
+                [sys.executable, "-m", "roadmu.batch", json.dumps(spec), tmp],
+                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            ))  # fmt: skip
+        bar = tqdm(total=sum(durations.values()), unit="s", desc="co-simulating", disable=not progress,
+                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed}]")  # fmt: skip
+        lock = threading.Lock()
+        errors: list[str] = []
+
+        def follow(worker: subprocess.Popen) -> None:
+            for line in worker.stdout:
+                with lock:
+                    bar.update(durations.get(line.strip(), 0.0))
+            stderr = worker.stderr.read()
+            if worker.wait() != 0:
+                errors.append(stderr.strip()[-6000:] or f"worker exited with {worker.returncode}")
+
+        threads = [threading.Thread(target=follow, args=(w,)) for w in workers]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+        bar.close()
+        if errors:
+            raise BatchError("a co-simulation worker failed:\n" + "\n".join(errors))
+        return {name: np.load(Path(tmp) / f"{name}.npy", allow_pickle=False) for name in names}
+
+
+class BatchError(RuntimeError):
+    """A worker process failed; the message quotes its error output."""
+
+
+if __name__ == "__main__":
+    _worker(json.loads(sys.argv[1]), Path(sys.argv[2]))

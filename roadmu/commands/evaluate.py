@@ -1,0 +1,153 @@
+"""``roadmu evaluate``: the paper's section III on the open pipeline, as tables, figures and a report.
+
+Runs every catalogue scenario as a closed co-simulation of VehicleDynamics.fmu and the friction
+estimator FMU (one instance per input set, all in the same run, in fresh worker processes), scores
+the estimates as the paper's Tables 3-7 do, with the paper's numbers beside ours, and writes
+OUT/report.md, OUT/figures/<scenario>.png, OUT/outliers_<n>-input.csv and OUT/scores.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+
+from roadmu import fmu_info, paths
+from roadmu.batch import BatchError, RunSetup, default_jobs, estimator_column, run_scenarios
+from roadmu.evaluation import Evaluation, evaluate_records
+from roadmu.paper_results import load_paper_results
+from roadmu.plots import EstimateSet, save_run_plot
+from roadmu.report import ReportContext, outlier_rows, target_checks, write_report
+from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
+from roadmu.scoring import WHEELS
+
+INPUT_SET_LABELS = {
+    4: r"4-input ($V_0, dV_x, \sigma_i, m_v$)",
+    5: r"5-input ($V_0, dV_x, \sigma_i, m_v, P_i$)",
+    6: r"6-input ($V_0, dV_x, \sigma_i, m_v, P_i, dP_i$)",
+}
+DEFAULT_WHEEL_RADIUS = 0.334  # m, the vehicle FMU's default
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("evaluate", help="score every catalogue run against the paper's tables",
+                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    parser.add_argument("--input-set", choices=("4", "5", "6", "all"), default="all",
+                        help="classifier(s) of the paper's Fig. 1 to evaluate (default: %(default)s)")  # fmt: skip
+    parser.add_argument("--out", type=Path, default=Path("out/report"),
+                        help="output folder (default: %(default)s)")  # fmt: skip
+    parser.add_argument("--fmu", type=Path, default=paths.ESTIMATOR_FMU,
+                        help="friction-estimator FMU (default: %(default)s)")  # fmt: skip
+    parser.add_argument("--vehicle", type=Path, default=paths.VEHICLE_FMU,
+                        help="vehicle FMU (default: %(default)s)")  # fmt: skip
+    parser.add_argument("--scenarios", default=None,
+                        help="comma-separated catalogue runs (default: all; see roadmu scenarios)")  # fmt: skip
+    parser.add_argument("--jobs", type=int, default=default_jobs(),
+                        help="worker processes (default: %(default)s)")  # fmt: skip
+    parser.set_defaults(func=run)
+
+
+def selected_scenarios(text: str | None) -> list[str]:
+    """Scenario names from a comma-separated list (None: the whole catalogue); unknown names raise."""
+    if text is None:
+        return scenario_names()
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    for name in names:
+        get_scenario(name)
+    return names
+
+
+def _plot_sets(kind: str, input_sets: tuple[int, ...]) -> tuple[int, ...]:
+    # Figs. 7-11 (normal braking) show the three classifiers; Figs. 12-19 the 6-input one only.
+    return input_sets if kind == "normal" or 6 not in input_sets else (6,)
+
+
+def write_figures(evaluation: Evaluation, records: dict, out: Path) -> dict[str, str]:
+    """One PNG per scenario in OUT/figures; scenario -> path relative to OUT."""
+    figures = {}
+    for scenario in evaluation.scenarios:
+        record = records[scenario.name]
+        sets = [
+            EstimateSet(INPUT_SET_LABELS[n], record["time"],
+                        {w: record[estimator_column(n, f"mu_hat_{w}")] for w in WHEELS})
+            for n in _plot_sets(scenario.kind, evaluation.input_sets)
+        ]  # fmt: skip
+        path = save_run_plot(
+            record, out / "figures" / f"{scenario.name}.png", sets,
+            title=f"{scenario.name} ({scenario.paper}): {scenario.road}, {scenario.speed_kmh:g} km/h",
+            wheel_radius=float(scenario.parameters.get("wheel_radius", DEFAULT_WHEEL_RADIUS)),
+        )  # fmt: skip
+        figures[scenario.name] = path.relative_to(out).as_posix()
+    return figures
+
+
+def write_tables(evaluation: Evaluation, out: Path) -> list[Path]:
+    """OUT/outliers_<n>-input.csv (the report's Tables 3-5 cells) and OUT/scores.json."""
+    paper = load_paper_results()
+    written = []
+    for n in evaluation.input_sets:
+        rows = outlier_rows(evaluation, n, paper)
+        path = out / f"outliers_{n}-input.csv"
+        with path.open("w", newline="") as stream:
+            writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        written.append(path)
+    path = out / "scores.json"
+    path.write_text(json.dumps(evaluation.as_dict(), indent=1) + "\n")
+    written.append(path)
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    started = time.perf_counter()
+    input_sets = (4, 5, 6) if args.input_set == "all" else (int(args.input_set),)
+    try:
+        names = selected_scenarios(args.scenarios)
+    except UnknownScenarioError as error:
+        print(f"roadmu evaluate: error: {error}", file=sys.stderr)
+        return 2
+    for fmu in (args.vehicle, args.fmu):
+        if not fmu.exists():
+            print(
+                f"roadmu evaluate: error: {fmu} not found; build the FMUs with: python build.py",
+                file=sys.stderr,
+            )
+            return 2
+    setup = RunSetup(args.vehicle, args.fmu, input_sets)
+    try:
+        records = run_scenarios(setup, names, jobs=args.jobs)
+    except BatchError as error:
+        print(f"roadmu evaluate: {error}", file=sys.stderr)
+        return 1
+    simulated = time.perf_counter() - started
+    evaluation = evaluate_records([get_scenario(n) for n in names], records, input_sets)
+    args.out.mkdir(parents=True, exist_ok=True)
+    figures = write_figures(evaluation, records, args.out)
+    written = write_tables(evaluation, args.out)
+    card = fmu_info.model_card(args.fmu) or {}
+    paper = load_paper_results()
+    wall_time = time.perf_counter() - started
+    context = ReportContext(
+        vehicle_fmu=args.vehicle, estimator_fmu=args.fmu, step=setup.step, figures=figures,
+        wall_time=wall_time, weights_status=card.get("status"), weights_summary=card.get("summary"),
+        weight_hashes=fmu_info.weight_hashes(args.fmu),
+    )  # fmt: skip
+    report = write_report(evaluation, paper, context, args.out / "report.md")
+
+    for n in input_sets:
+        print(f"{n}-input: outliers [%] per run (all wheels), MAE, time to band [s]")
+        for row in outlier_rows(evaluation, n, paper):
+            print(f"  {row['run']:15s} {row['all wheels']:>28s}  paper {row['paper']:>18s}  MAE {row['MAE']}"
+                  f"  time to band {row['time to band']}")  # fmt: skip
+    for check in target_checks(evaluation, paper):
+        print(f"{'met   ' if check.met else 'MISSED'} {check.target}: {check.measured}")
+    for path in (*written, report):
+        print(f"wrote {path}")
+    print(f"wrote {len(figures)} figures to {args.out / 'figures'}")
+    print(f"evaluate: {len(names)} runs x {len(input_sets)} input sets in {wall_time:.1f} s wall time "
+          f"({simulated:.1f} s co-simulation, {setup.step * 1e3:g} ms steps, {args.jobs} worker processes)")  # fmt: skip
+    return 0

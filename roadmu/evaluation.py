@@ -1,0 +1,105 @@
+"""Scoring the catalogue's closed-loop runs per input set, and pooling eq. 6 as Tables 6-7 need.
+
+Each run of roadmu.batch holds every requested input set's estimates; roadmu.scoring scores one
+(run, input set) pair. The eq. 6 correlation of one run is undefined wherever the true mu under a
+wheel is constant (every run but the jump), so it is pooled, per wheel and input set, over the
+scored samples of the normal-braking runs (kinds normal and cycles: Figs. 7-14, Table 6) and of the
+extreme runs (kinds abs, jump and split: Figs. 16-19, Table 7).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from roadmu.batch import estimator_column
+from roadmu.scenarios import Scenario
+from roadmu.scoring import WHEELS, RunScore, RunTrace, pooled_correlation, score_run
+
+POOLS = {"normal": ("normal", "cycles"), "extreme": ("abs", "jump", "split")}
+POOL_TITLES = {
+    "normal": "normal braking (kinds normal + cycles: Figs. 7-14, Table 6)",
+    "extreme": "extreme runs (kinds abs + jump + split: Figs. 16-19, Table 7)",
+}
+
+
+def run_trace(record: np.ndarray, input_set: int) -> RunTrace:
+    """The signals of a roadmu.batch record that score the ``input_set``-input estimates."""
+    return RunTrace(
+        time=record["time"],
+        vx=record["vx"],
+        pressure={w: record[f"p_{w}"] for w in WHEELS},
+        truth={w: record[f"mu_{w}"] for w in WHEELS},
+        estimate={w: record[estimator_column(input_set, f"mu_hat_{w}")] for w in WHEELS},
+        valid={w: record[estimator_column(input_set, f"mu_valid_{w}")] for w in WHEELS},
+    )
+
+
+@dataclass
+class Evaluation:
+    """Scores of every (scenario, input set) and the pooled eq. 6 per (pool, input set).
+
+    ``pooled[(pool, n)][wheel]`` is (coefficient or None, samples).
+    """
+
+    scenarios: list[Scenario]
+    input_sets: tuple[int, ...]
+    scores: dict[tuple[str, int], RunScore]
+    pooled: dict[tuple[str, int], dict[str, tuple[float | None, int]]]
+
+    def as_dict(self) -> dict:
+        """Every figure as plain data (shares in [0, 1], times in s, None where undefined)."""
+
+        def score(s) -> dict:
+            return {"samples": s.samples, "outlier_share": _finite(s.outlier_share), "mae": _finite(s.mae)}
+
+        runs = {}
+        for scenario in self.scenarios:
+            runs[scenario.name] = {"kind": scenario.kind, "paper": scenario.paper, "input_sets": {}}
+            for n in self.input_sets:
+                run = self.scores[(scenario.name, n)]
+                runs[scenario.name]["input_sets"][str(n)] = {
+                    "all_wheels": score(run.overall),
+                    "valid_only": score(run.valid_overall),
+                    "by_surface": {k: score(v) for k, v in run.by_surface.items()},
+                    "by_side": {k: score(v) for k, v in run.by_side.items()},
+                    "brakings": [{"onset": b.onset, "v0": b.v0} for b in run.brakings],
+                    "worst_time_to_band": run.worst_time_to_band,
+                    "wheels": {
+                        w: {
+                            **score(ws.score),
+                            "valid_only": score(ws.valid_score),
+                            "coverage": _finite(ws.coverage),
+                            "time_to_band": ws.time_to_band,
+                            "time_to_follow": ws.time_to_follow,
+                            "correlation": ws.correlation,
+                        }
+                        for w, ws in run.wheels.items()
+                    },  # fmt: skip
+                }
+        pooled = {
+            f"{pool}/{n}": {w: {"correlation": c, "samples": k} for w, (c, k) in values.items()}
+            for (pool, n), values in self.pooled.items()
+        }
+        return {"input_sets": list(self.input_sets), "runs": runs, "pooled_correlation": pooled}
+
+
+def _finite(value: float) -> float | None:
+    return None if value is None or not np.isfinite(value) else float(value)
+
+
+def evaluate_records(
+    scenarios: Sequence[Scenario], records: Mapping[str, np.ndarray], input_sets: Sequence[int]
+) -> Evaluation:
+    """Score every scenario's record for every input set and pool eq. 6 by kind."""
+    input_sets = tuple(input_sets)
+    scores = {(s.name, n): score_run(run_trace(records[s.name], n)) for s in scenarios for n in input_sets}
+    pooled = {}
+    for pool, kinds in POOLS.items():
+        members = [s.name for s in scenarios if s.kind in kinds]
+        if members:
+            for n in input_sets:
+                pooled[(pool, n)] = pooled_correlation(scores[(name, n)] for name in members)
+    return Evaluation(list(scenarios), input_sets, scores, pooled)

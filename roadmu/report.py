@@ -1,0 +1,323 @@
+"""The Markdown report of ``roadmu evaluate``: our tables beside the paper's, the targets, the figures.
+
+Percentages in the tables are outlier shares [%]; MAE in friction units [1]; times in s; eq. 6
+coefficients as fractions (the paper prints them as %).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from roadmu import scoring
+from roadmu.evaluation import POOL_TITLES, POOLS, Evaluation
+from roadmu.metrics import band_limits
+from roadmu.paper_results import PaperResults, figure_of
+from roadmu.scenarios import Scenario
+from roadmu.scoring import WHEELS, RunScore
+
+# The issue's targets for the 6-input classifier.
+TARGET_INPUT_SET = 6
+TARGET_NORMAL_OUTLIERS = 0.10  # share, on every normal-braking run
+TARGET_EXTREME_OUTLIERS = 0.15  # share, on every abs / jump / split run
+TARGET_NORMAL_CORRELATION = 0.95  # pooled, every wheel
+TARGET_EXTREME_CORRELATION = 0.90
+TARGET_TIME_TO_BAND = 0.25  # s, every run, wheel and braking
+TARGET_FOLLOW = 0.5  # s, the jump run
+
+
+@dataclass(frozen=True)
+class Check:
+    """One target: what is required, what we measured, what the paper reports, and whether it is met."""
+
+    target: str
+    measured: str
+    paper: str
+    met: bool
+
+
+@dataclass(frozen=True)
+class ReportContext:
+    """Where the runs came from and what the report links: ``figures`` maps scenario -> PNG path
+    relative to the report; ``wall_time`` [s] of the whole evaluation."""
+
+    vehicle_fmu: Path
+    estimator_fmu: Path
+    step: float
+    figures: Mapping[str, str]
+    wall_time: float | None = None
+    weights_status: str | None = None
+    weights_summary: str | None = None
+    weight_hashes: Mapping[str, str] | None = None
+
+
+def _pct(share: float) -> str:
+    return "–" if share is None or math.isnan(share) else f"{100 * share:.1f}"
+
+
+def _seconds(value: float | None) -> str:
+    return "never" if value is None else f"{value:.2f}"
+
+
+def _coefficient(value: float | None) -> str:
+    return "undef." if value is None else f"{value:.3f}"
+
+
+def _paper_outliers(value) -> str:
+    if value is None:
+        return "–"
+    if isinstance(value, dict):
+        return " / ".join(f"{v:g} ({k})" for k, v in value.items())
+    return f"{value:g}"
+
+
+def parts(scenario: Scenario, score: RunScore) -> dict[str, float]:
+    """Outlier shares of the parts the paper splits a run into: left / right on the split road,
+    high / low (highest and lowest true mu) where the true mu changes."""
+    if scenario.kind == "split":
+        return {side: s.outlier_share for side, s in score.by_side.items()}
+    if len(score.by_surface) > 1:
+        surfaces = list(score.by_surface.values())
+        return {"high": surfaces[-1].outlier_share, "low": surfaces[0].outlier_share}
+    return {}
+
+
+def outlier_rows(evaluation: Evaluation, input_set: int, paper: PaperResults) -> list[dict[str, str]]:
+    """One row per scenario of the Tables 3-5 layout, as text cells keyed by column title."""
+    rows = []
+    for scenario in evaluation.scenarios:
+        score = evaluation.scores[(scenario.name, input_set)]
+        figure = figure_of(scenario.paper)
+        overall = _pct(score.overall.outlier_share)
+        split = parts(scenario, score)
+        if split:
+            overall += " (" + " / ".join(f"{k} {_pct(v)}" for k, v in split.items()) + ")"
+        coverage = np.nanmean([w.coverage for w in score.wheels.values()])
+        rows.append({
+            "run": scenario.name,
+            "fig.": f"{figure}" if figure else "–",
+            "kind": scenario.kind,
+            "road": f"{scenario.road}, {scenario.speed_kmh:g} km/h",
+            **{w.upper(): _pct(score.wheels[w].score.outlier_share) for w in WHEELS},
+            "all wheels": overall,
+            "paper": _paper_outliers(paper.outlier(figure, input_set)),
+            "MAE": f"{score.overall.mae:.3f}" if score.overall.samples else "–",
+            "time to band": _seconds(score.worst_time_to_band),
+            "valid": _pct(float(coverage)),
+            "valid-only outliers": _pct(score.valid_overall.outlier_share),
+            "samples": f"{score.overall.samples}",
+        })  # fmt: skip
+    return rows
+
+
+def markdown_table(rows: Sequence[Mapping[str, str]], align_left: int = 1) -> str:
+    """A Markdown table of ``rows`` (same keys in each); the first ``align_left`` columns left-aligned."""
+    if not rows:
+        return "(no rows)\n"
+    keys = list(rows[0])
+    rule = ["---" if i < align_left else "---:" for i in range(len(keys))]
+    lines = ["| " + " | ".join(keys) + " |", "| " + " | ".join(rule) + " |"]
+    lines += ["| " + " | ".join(row[k] for k in keys) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def correlation_rows(evaluation: Evaluation, pool: str, paper: PaperResults) -> list[dict[str, str]]:
+    """Tables 6 / 7: per wheel, our pooled eq. 6 per input set, then the paper's per-figure values."""
+    members = [s for s in evaluation.scenarios if s.kind in POOLS[pool]]
+    figures = [f for f in (figure_of(s.paper) for s in members) if f in paper.correlation]
+    per_run = [s for s in members if any(
+        evaluation.scores[(s.name, n)].wheels[w].correlation is not None
+        for n in evaluation.input_sets for w in WHEELS)]  # fmt: skip
+    rows = []
+    for w in WHEELS:
+        row = {"wheel": w.upper()}
+        for n in evaluation.input_sets:
+            coefficient, samples = evaluation.pooled[(pool, n)][w]
+            row[f"ours {n}-input, pooled"] = _coefficient(coefficient)
+        for s in per_run:
+            for n in evaluation.input_sets:
+                row[f"ours {n}-input, {s.name} alone"] = _coefficient(
+                    evaluation.scores[(s.name, n)].wheels[w].correlation
+                )
+        for f in figures:
+            row[f"paper Fig. {f}"] = f"{paper.correlation[f][w] / 100:.2f}"
+        if figures:
+            values = [paper.correlation[f][w] / 100 for f in figures]
+            row["paper range"] = f"{min(values):.2f}-{max(values):.2f}"
+        rows.append(row)
+    return rows
+
+
+def _worst_run(evaluation: Evaluation, kinds: Sequence[str]) -> tuple[str, float]:
+    scores = [(s.name, evaluation.scores[(s.name, TARGET_INPUT_SET)].overall.outlier_share)
+              for s in evaluation.scenarios if s.kind in kinds]  # fmt: skip
+    return max(scores, key=lambda item: -1.0 if math.isnan(item[1]) else item[1])
+
+
+def target_checks(evaluation: Evaluation, paper: PaperResults) -> list[Check]:
+    """The issue's targets for the 6-input classifier, each judged on the figures of the tables."""
+    n = TARGET_INPUT_SET
+    if n not in evaluation.input_sets:
+        return []
+    checks = []
+    for pool, limit, paper_text in (("normal", TARGET_NORMAL_OUTLIERS, "0-23 %"),
+                                    ("extreme", TARGET_EXTREME_OUTLIERS, "17-32 %")):  # fmt: skip
+        runs = [s for s in evaluation.scenarios if s.kind in POOLS[pool]]
+        if not runs:
+            continue
+        shares = {s.name: evaluation.scores[(s.name, n)].overall.outlier_share for s in runs}
+        missed = [f"{name} {_pct(v)} %" for name, v in shares.items() if not v <= limit]
+        worst = max(shares, key=lambda k: -1.0 if math.isnan(shares[k]) else shares[k])
+        checks.append(Check(
+            f"outliers <= {100 * limit:g} % on every {POOL_TITLES[pool].split(' (')[0]} run",
+            f"worst {worst} {_pct(shares[worst])} %" + (f"; missed on {', '.join(missed)}" if missed else ""),
+            paper_text, not missed,
+        ))  # fmt: skip
+    for pool, limit, paper_text in (("normal", TARGET_NORMAL_CORRELATION, "0.86-0.95"),
+                                    ("extreme", TARGET_EXTREME_CORRELATION, "0.70-0.84")):  # fmt: skip
+        if (pool, n) not in evaluation.pooled:
+            continue
+        values = evaluation.pooled[(pool, n)]
+        low = [w.upper() for w, (c, _) in values.items() if c is None or c < limit]
+        text = ", ".join(f"{w.upper()} {_coefficient(c)}" for w, (c, _) in values.items())
+        checks.append(Check(f"pooled eq. 6 >= {limit:.2f} on every wheel, {pool} runs", text, paper_text,
+                            not low))  # fmt: skip
+    times = {s.name: evaluation.scores[(s.name, n)].worst_time_to_band for s in evaluation.scenarios}
+    slow = [f"{k} {_seconds(v)}" for k, v in times.items() if v is None or v >= TARGET_TIME_TO_BAND]
+    checks.append(Check(
+        f"time to band < {TARGET_TIME_TO_BAND} s on every run, wheel and braking",
+        f"missed on {len(slow)} of {len(times)} runs: {', '.join(slow)}" if slow else "met on every run",
+        f"{paper.time_to_band[0]:g}-{paper.time_to_band[1]:g} s (Figs. 12-14)", not slow,
+    ))  # fmt: skip
+    for scenario in evaluation.scenarios:
+        score = evaluation.scores[(scenario.name, n)]
+        if scenario.kind == "split":
+            checks.append(_split_check(scenario, score))
+        if scenario.kind == "jump":
+            follow = {w: s.time_to_follow for w, s in score.wheels.items() if s.follows}
+            met = bool(follow) and all(t is not None and t <= TARGET_FOLLOW for t in follow.values())
+            checks.append(Check(
+                f"{scenario.name}: every wheel follows the change of road within {TARGET_FOLLOW} s",
+                ", ".join(f"{w.upper()} {_seconds(t)}" for w, t in follow.items()) or "no change during braking",
+                "estimates below 0.2 about 1.5 s after the change (Fig. 18)", met,
+            ))  # fmt: skip
+    return checks
+
+
+def _split_check(scenario: Scenario, score: RunScore) -> Check:
+    """Left estimates in the left road's band, right ones in the right road's, judged by the median
+    scored estimate of each wheel."""
+    cells, met = [], True
+    for w in WHEELS:
+        truth, estimate = score.samples[w]
+        if not truth.size:
+            met = False
+            cells.append(f"{w.upper()} no samples")
+            continue
+        median = float(np.median(estimate))
+        lower, upper = band_limits(np.array([np.median(truth)]))
+        inside = bool(lower[0] <= median <= upper[0])
+        met &= inside
+        cells.append(f"{w.upper()} {median:.2f}{'' if inside else ' (out of band)'}")
+    return Check(
+        f"{scenario.name}: median estimate of the left wheels in the left road's band, right in the right's",
+        ", ".join(cells), "left 0.6-0.8, right mostly < 0.3 (Fig. 19)", met,
+    )  # fmt: skip
+
+
+def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportContext) -> str:
+    """The whole report as Markdown."""
+    out = ["# roadmu evaluation: the paper's section III on the open pipeline", ""]
+    out.append(
+        f"Closed-loop co-simulation of `{context.vehicle_fmu.name}` and `{context.estimator_fmu.name}` "
+        f"(fmpy, {context.step * 1e3:g} ms communication step), every catalogue run, input sets "
+        f"{', '.join(map(str, evaluation.input_sets))} as instances of the estimator in the same run."
+    )
+    if context.weights_status:
+        out += ["", f"**Weights: {context.weights_status}.** {context.weights_summary or ''}".rstrip()]
+    if context.weight_hashes:
+        out += [
+            "",
+            "Weight files: "
+            + ", ".join(f"`{k}` sha256 `{v[:12]}`" for k, v in context.weight_hashes.items()),
+        ]
+    if context.wall_time is not None:
+        out += ["", f"Wall time of this evaluation: {context.wall_time:.1f} s."]
+
+    checks = target_checks(evaluation, paper)
+    if checks:
+        out += ["", f"## Targets ({TARGET_INPUT_SET}-input classifier)", ""]
+        missed = [c for c in checks if not c.met]
+        out.append(f"{len(checks) - len(missed)} of {len(checks)} targets met."
+                   + (" **Missed: " + "; ".join(c.target for c in missed) + ".**" if missed else ""))  # fmt: skip
+        out += ["", markdown_table([
+            {"target": c.target, "ours": c.measured, "paper": c.paper, "status": "met" if c.met else "**MISSED**"}
+            for c in checks], align_left=4)]  # fmt: skip
+
+    out += ["", "## What is scored", "", _METHOD]
+    for n in evaluation.input_sets:
+        out += ["", f"## Outliers, {n}-input classifier (Tables 3-5)", ""]
+        out.append(markdown_table(outlier_rows(evaluation, n, paper), align_left=4))
+    for pool in POOLS:
+        if any(key[0] == pool for key in evaluation.pooled):
+            table = 6 if pool == "normal" else 7
+            out += ["", f"## Eq. 6 correlation, {POOL_TITLES[pool]}", ""]
+            out.append(
+                f"Ours: pooled over every scored sample of the {pool} runs evaluated here (Table {table}'s "
+                "figures are per run; the paper gives them for the 6-input classifier only)."
+            )
+            out += ["", markdown_table(correlation_rows(evaluation, pool, paper))]
+    if context.figures:
+        out += ["", "## Figures (the paper's layout)", ""]
+        for scenario in evaluation.scenarios:
+            if scenario.name in context.figures:
+                figure = figure_of(scenario.paper)
+                out += [
+                    f"### {scenario.name} (paper Fig. {figure})" if figure else f"### {scenario.name}",
+                    "",
+                    scenario.description,
+                    "",
+                    f"![{scenario.name}]({context.figures[scenario.name]})",
+                    "",
+                ]
+    return "\n".join(out).rstrip() + "\n"
+
+
+_METHOD = f"""\
+- **Samples scored**: every sample of the braking windows, whatever the estimator's `mu_valid` flag says
+  (what a consumer of `mu_hat` reads while braking is judged, and the estimator cannot narrow its own
+  exam). The columns *valid* (share of window samples the estimator flags valid) and *valid-only
+  outliers* show the other choice beside it.
+- **Braking window** (eq. 1-4): a braking is a stretch where some wheel pressure is at least
+  {scoring.BRAKE_PRESSURE_MIN:g} bar (pressure gaps under {scoring.RELEASE_GAP:g} s, e.g. ABS dumps, do not end it);
+  V0 is the speed at its onset; its window (0.2 km/h < vx < 0.99 V0) runs from its first sample below
+  0.99 V0 to its first sample at or below 0.2 km/h (so that a stopped car's speed noise cannot reopen
+  it), brake-applied samples only. vx is the measured (noisy) speed the estimator sees.
+- **Outlier**: an estimate outside the band of the true road mu under its wheel (ice below 0.2, snow
+  0.2-0.5, asphalt above 0.8, +/- 0.1 elsewhere: roadmu/metrics.py). *all wheels* pools the four
+  wheels' samples (the paper gives one number per run); on the jump run it is also split by the
+  highest / lowest true mu, on the split run by side, as Table 5 does.
+- **MAE**: mean absolute error over the same samples, four wheels pooled.
+- **Time to band**: from a braking onset until the estimate enters its band and stays there for the
+  rest of that braking's window; the worst wheel and braking of the run ("never": some wheel does
+  not settle). The jump check measures the same from the change of the true mu under each wheel.
+- **Eq. 6 correlation**: undefined on a run whose true mu under a wheel is constant, so it is pooled
+  per wheel over every scored sample of the normal-braking runs (kinds normal + cycles) and of the
+  extreme runs (abs + jump + split); each sample weighs the same, so long runs weigh more. Per-run
+  values are shown where they are defined (the jump run).
+- **Paper numbers**: transcribed once from Tables 3-7 (roadmu/paper_results.toml). The paper scores
+  field data with its own (unstated) sample selection; ours are simulated runs of the catalogue."""
+
+
+def write_report(
+    evaluation: Evaluation, paper: PaperResults, context: ReportContext, path: str | Path
+) -> Path:
+    """Write the report to ``path`` (Markdown); return the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(render_report(evaluation, paper, context))
+    return path
