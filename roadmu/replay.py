@@ -18,6 +18,7 @@ import numpy as np
 from fmpy.fmi2 import FMU2Slave
 from fmpy.util import read_csv, write_csv
 
+from roadmu import scoring
 from roadmu.fmi import fmi_logging
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -41,6 +42,7 @@ class ReplaySummary:
     in_band_share: dict[str, float] = field(default_factory=dict)  # valid estimates in the truth's band
     mae: dict[str, float] = field(default_factory=dict)  # mean |mu_hat - mu| over valid braking samples
     warnings: list[str] = field(default_factory=list)
+    score: scoring.RunScore | None = None  # the paper's metrics, as roadmu evaluate scores them
 
 
 def read_trace(path: str | Path, required: tuple[str, ...]) -> np.ndarray:
@@ -143,6 +145,16 @@ def summarise(trace: np.ndarray, result: np.ndarray, messages=()) -> ReplaySumma
             truth = np.asarray(trace[f"mu_{w}"], dtype=float)[1:][valid]
             summary.in_band_share[w] = float(np.mean(_band(estimate[valid]) == _band(truth)))
             summary.mae[w] = float(np.mean(np.abs(estimate[valid] - truth)))
+    if all(c in names for c in TRUTH_COLUMNS):
+        # Row k of the result holds the outputs after trace row k: score them against row k + 1.
+        summary.score = scoring.score_run(scoring.RunTrace(
+            time=np.asarray(trace["time"], dtype=float)[1:],
+            vx=np.asarray(trace["vx"], dtype=float)[1:],
+            pressure={w: np.asarray(trace[f"p_{w}"], dtype=float)[1:] for w in WHEELS},
+            truth={w: np.asarray(trace[f"mu_{w}"], dtype=float)[1:] for w in WHEELS},
+            estimate={w: result[f"mu_hat_{w}"] for w in WHEELS},
+            valid={w: result[f"mu_valid_{w}"] for w in WHEELS},
+        ))  # fmt: skip
     return summary
 
 
@@ -167,6 +179,9 @@ def format_summary(summary: ReplaySummary) -> str:
         lines.append(row("MAE while braking", summary.mae, "5.3f"))
     elif summary.braking_samples:
         lines.append("no ground truth (columns mu_fl..mu_rr): accuracy not computed")
+    if summary.score is not None:
+        lines.append("paper metrics (roadmu evaluate's scoring: every braking-window sample)")
+        lines.append(scoring.format_run_score(summary.score))
     if summary.warnings:
         lines.append(f"FMU warnings              {len(summary.warnings)}, first: {summary.warnings[0]}")
     return "\n".join(lines)
