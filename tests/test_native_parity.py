@@ -1,0 +1,136 @@
+"""FrictionEstimatorNative.fmu gives the Python FrictionEstimator's outputs within 1e-6 at every step:
+over every catalogue scenario co-simulated with the vehicle, on a trace replayed at a 10 ms step, and
+with re-trained (here: random) weights, shared by the wheels or one set per wheel."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+from conftest import run_fresh
+from estimator_traces import braking, cycles
+from native_helpers import TOLERANCE, vehicle_trace
+from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
+from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, save_weights, weights_path
+
+from roadmu.fmi.native_estimator import build_native_estimator
+from roadmu.paths import REPO_ROOT
+from roadmu.replay import run_fmu
+
+NATIVE_SOURCE = REPO_ROOT / "fmu_src" / "FrictionEstimatorNative"
+
+
+def test_every_catalogue_scenario_in_one_cosimulation(fmu_dir, vehicle_fmu):
+    # Both estimators in one CoSimulation, connected by name to the vehicle: the Python FMU's outputs
+    # keep their names, the native ones are prefixed "FrictionEstimatorNative.".
+    result = run_fresh(
+        f"""
+        import json
+        import numpy as np
+        from roadmu.cosim import Component, CoSimulation
+        from roadmu.scenarios import load_catalogue
+
+        fmus = [Component({str(vehicle_fmu)!r}, name="VehicleDynamics"),
+                {str(fmu_dir / "FrictionEstimator.fmu")!r}, {str(fmu_dir / "FrictionEstimatorNative.fmu")!r}]
+        report = {{}}
+        with CoSimulation(fmus, step=1e-3) as cosim:
+            native = [s for s in cosim.slaves if s.name == "FrictionEstimatorNative"][0]
+            outputs = [v.name for v in native.outputs]
+            for name, scenario in load_catalogue().items():
+                run = cosim.run(scenario.duration, scenario.signals, {{"VehicleDynamics": scenario.parameters}})
+                report[name] = {{
+                    "difference": {{o: float(np.abs(run[o].astype(float)
+                                                   - run["FrictionEstimatorNative." + o].astype(float)).max())
+                                    for o in outputs}},
+                    "rows": len(run), "valid_share": float(run["mu_valid_fl"].mean()),
+                    "estimated": bool((run["road_class_fl"] > 0).any()),
+                    "unconnected": cosim.unconnected_inputs,
+                }}
+        print(json.dumps(report))
+        """
+    )
+    assert len(result) >= 12
+    for name, scenario in result.items():
+        assert scenario["unconnected"] == {}, name
+        worst = max(scenario["difference"].items(), key=lambda item: item[1])
+        assert worst[1] <= TOLERANCE, f"{name}: {worst[0]} differs by {worst[1]}"
+        assert scenario["valid_share"] > 0 and scenario["estimated"], f"{name} did not estimate"
+
+
+PARAMETER_SETS = [
+    {},
+    {"input_set": 4, "buffer_length": 8},
+    {"input_set": 5, "sample_time": 0.02, "brake_pressure_threshold": 5.0, "mu_default": 0.5},
+]
+
+
+def test_a_trace_replayed_at_10_ms(fmu_dir, vehicle_fmu, tmp_path):
+    trace = np.concatenate(
+        [vehicle_trace(vehicle_fmu, name, decimation=10) for name in ("cycles_snow", "jump_60")]
+    )
+    trace["time"] = np.arange(len(trace)) * 0.01
+    np.save(tmp_path / "trace.npy", trace)
+    result = run_fresh(
+        f"""
+        import json
+        import numpy as np
+        from roadmu.replay import run_fmu
+        trace = np.load({str(tmp_path / "trace.npy")!r})
+        for index, parameters in enumerate({PARAMETER_SETS!r}):
+            result, _ = run_fmu({str(fmu_dir / "FrictionEstimator.fmu")!r}, trace, parameters)
+            np.save({str(tmp_path)!r} + f"/python_{{index}}.npy", result)
+        print(json.dumps("done"))
+        """
+    )
+    assert result == "done"
+    for index, parameters in enumerate(PARAMETER_SETS):
+        python = np.load(tmp_path / f"python_{index}.npy")
+        native, _ = run_fmu(fmu_dir / "FrictionEstimatorNative.fmu", trace, parameters)
+        for name in python.dtype.names:
+            difference = np.abs(python[name].astype(float) - native[name].astype(float)).max()
+            assert difference <= TOLERANCE, f"{parameters}: {name} differs by {difference}"
+        assert native["mu_valid_fl"].mean() > 0.05 and (native["road_class_fl"] > 0).any()
+
+
+def _random_weights(directory, per_wheel: bool, seed: int) -> None:
+    """Weight files of the shipped format with random weights (scaled so every tanh works)."""
+    rng = np.random.default_rng(seed)
+    directory.mkdir(parents=True, exist_ok=True)
+    k = (4,) if per_wheel else ()
+    for input_set in (4, 5, 6):
+        with np.load(weights_path(input_set, WEIGHTS_DIR)) as shipped:
+            arrays = {name: shipped[name] for name in shipped.files}
+        shapes = {"W1": (HIDDEN, input_set), "b1": (HIDDEN,), "W2": (HIDDEN, HIDDEN), "b2": (HIDDEN,),
+                  "W3": (HIDDEN, HIDDEN), "b3": (HIDDEN,), "W4": (1, HIDDEN), "b4": (1,)}  # fmt: skip
+        for name, shape in shapes.items():
+            arrays[name] = rng.normal(0.0, 0.8, k + shape)
+        arrays["b4"] = arrays["b4"] + 0.5
+        save_weights(weights_path(input_set, directory), arrays)
+        assert Network.load(weights_path(input_set, directory)).per_wheel == per_wheel
+
+
+@pytest.mark.parametrize("per_wheel", [False, True], ids=["shared", "per-wheel"])
+def test_retrained_weights_are_regenerated_into_the_native_fmu(tmp_path, per_wheel):
+    weights = tmp_path / "weights"
+    _random_weights(weights, per_wheel, seed=6 + per_wheel)
+    native = build_native_estimator(NATIVE_SOURCE, tmp_path / "fmu", weights_dir=weights)
+    shutil.copy(native, tmp_path / "native.fmu")
+    traces = [braking(decel=6.5, slip=0.07, pressure_rate=400.0, pressure_max=80.0, duration=5.0), cycles()]
+    for trace in traces:
+        for input_set in (4, 5, 6):
+            fmu, _ = run_fmu(native, trace.structured(), {"input_set": input_set})
+            # The Python estimator in this process (no FMU: the random weights are not in it).
+            estimator = FrictionEstimator(EstimatorParams(input_set=input_set), weights_dir=weights)
+            mu, classes = [], []
+            for k in range(len(trace.time) - 1):
+                estimator.step(*trace.row(k))
+                mu.append(estimator.mu_hat.copy())
+                classes.append(estimator.road_class.copy())
+            wheels = ("fl", "fr", "rl", "rr")
+            native_mu = np.column_stack([fmu[f"mu_hat_{w}"] for w in wheels])
+            assert np.abs(native_mu - np.array(mu)).max() <= TOLERANCE
+            np.testing.assert_array_equal(np.column_stack([fmu[f"road_class_{w}"] for w in wheels]), classes)
+            assert np.ptp(native_mu) > 0.05  # the random network did produce varying estimates
+            if per_wheel:
+                assert np.ptp(native_mu[-1]) > 1e-3  # and the wheels' networks differ
