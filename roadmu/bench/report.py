@@ -46,7 +46,8 @@ class BenchResult:
         }
         if self.wall_per_sim:
             for name, wall in self.wall_per_sim.items():
-                ratios[f"real-time factor, vehicle + {name}"] = 1.0 / wall
+                label = "VehicleDynamics alone" if name == "vehicle alone" else f"VehicleDynamics + {name}"
+                ratios[f"real-time factor, {label}"] = 1.0 / wall
         return ratios
 
 
@@ -83,7 +84,7 @@ def table(result: BenchResult) -> str:
         f"  {'bare C step, model_do_step (mean over the trace)':<60}{result.bare.ns_per_step / 1e3:>12.3f}"
     )
     lines.append(
-        f"  {'bare C network, eq. 5 for four wheels (156 tanh)':<60}{result.bare.ns_per_network / 1e3:>12.3f}"
+        f"  {'bare C network alone, eq. 5 for four wheels (156 tanh)':<60}{result.bare.ns_per_network / 1e3:>12.3f}"
     )
     lines += [
         "",
@@ -94,7 +95,7 @@ def table(result: BenchResult) -> str:
                      f"{wall:>15.4f}")  # fmt: skip
     targets = {
         "FrictionEstimatorNative / EmptyC": f"(target <= {TARGET_NATIVE_OVER_EMPTY_C:g})",
-        "real-time factor, vehicle + FrictionEstimatorNative": f"(target >= {TARGET_REAL_TIME_FACTOR:g})",
+        "real-time factor, VehicleDynamics + FrictionEstimatorNative": f"(target >= {TARGET_REAL_TIME_FACTOR:g})",
         "FrictionEstimator / EmptyPython": "(issue 3 target <= 1.5)",
     }
     lines += ["", "ratios"]
