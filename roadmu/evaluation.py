@@ -67,6 +67,7 @@ class Evaluation:
                     "by_side": {k: score(v) for k, v in run.by_side.items()},
                     "brakings": [{"onset": b.onset, "v0": b.v0} for b in run.brakings],
                     "worst_time_to_band": run.worst_time_to_band,
+                    "worst_first_in_band": run.worst_first_in_band,
                     "wheels": {
                         w: {
                             **score(ws.score),
@@ -74,10 +75,12 @@ class Evaluation:
                             "coverage": _finite(ws.coverage),
                             "time_to_band": ws.time_to_band,
                             "time_to_follow": ws.time_to_follow,
+                            "first_in_band": ws.first_in_band,
+                            "first_follow": ws.first_follow,
                             "correlation": ws.correlation,
                         }
                         for w, ws in run.wheels.items()
-                    },  # fmt: skip
+                    },
                 }
         pooled = {
             f"{pool}/{n}": {w: {"correlation": c, "samples": k} for w, (c, k) in values.items()}

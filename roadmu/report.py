@@ -106,7 +106,7 @@ def outlier_rows(evaluation: Evaluation, input_set: int, paper: PaperResults) ->
             "all wheels": overall,
             "paper": _paper_outliers(paper.outlier(figure, input_set)),
             "MAE": f"{score.overall.mae:.3f}" if score.overall.samples else "–",
-            "time to band": _seconds(score.worst_time_to_band),
+            "time to band: stays / first": f"{_seconds(score.worst_time_to_band)} / {_seconds(score.worst_first_in_band)}",
             "valid": _pct(float(coverage)),
             "valid-only outliers": _pct(score.valid_overall.outlier_share),
             "samples": f"{score.overall.samples}",
@@ -166,6 +166,7 @@ def target_checks(evaluation: Evaluation, paper: PaperResults) -> list[Check]:
     checks = []
     for pool, limit, paper_text in (("normal", TARGET_NORMAL_OUTLIERS, "0-23 %"),
                                     ("extreme", TARGET_EXTREME_OUTLIERS, "17-32 %")):  # fmt: skip
+        label = {"normal": "normal-braking (normal, cycles)", "extreme": "extreme (abs, jump, split)"}[pool]
         runs = [s for s in evaluation.scenarios if s.kind in POOLS[pool]]
         if not runs:
             continue
@@ -173,7 +174,7 @@ def target_checks(evaluation: Evaluation, paper: PaperResults) -> list[Check]:
         missed = [f"{name} {_pct(v)} %" for name, v in shares.items() if not v <= limit]
         worst = max(shares, key=lambda k: -1.0 if math.isnan(shares[k]) else shares[k])
         checks.append(Check(
-            f"outliers <= {100 * limit:g} % on every {POOL_TITLES[pool].split(' (')[0]} run",
+            f"outliers <= {100 * limit:g} % on every {label} run (four wheels pooled)",
             f"worst {worst} {_pct(shares[worst])} %" + (f"; missed on {', '.join(missed)}" if missed else ""),
             paper_text, not missed,
         ))  # fmt: skip
@@ -187,10 +188,17 @@ def target_checks(evaluation: Evaluation, paper: PaperResults) -> list[Check]:
         checks.append(Check(f"pooled eq. 6 >= {limit:.2f} on every wheel, {pool} runs", text, paper_text,
                             not low))  # fmt: skip
     times = {s.name: evaluation.scores[(s.name, n)].worst_time_to_band for s in evaluation.scenarios}
+    firsts = {s.name: evaluation.scores[(s.name, n)].worst_first_in_band for s in evaluation.scenarios}
     slow = [f"{k} {_seconds(v)}" for k, v in times.items() if v is None or v >= TARGET_TIME_TO_BAND]
+    slow_first = [f"{k} {_seconds(v)}" for k, v in firsts.items() if v is None or v >= TARGET_TIME_TO_BAND]
+    first_text = (
+        f"first in-band sample: under {TARGET_TIME_TO_BAND} s on {len(firsts) - len(slow_first)} of "
+        f"{len(firsts)} runs" + (f" (not on {', '.join(slow_first)})" if slow_first else "")
+    )
     checks.append(Check(
-        f"time to band < {TARGET_TIME_TO_BAND} s on every run, wheel and braking",
-        f"missed on {len(slow)} of {len(times)} runs: {', '.join(slow)}" if slow else "met on every run",
+        f"time to band (stays in band to the end of braking) < {TARGET_TIME_TO_BAND} s on every run, wheel and braking",
+        (f"missed on {len(slow)} of {len(times)} runs: {', '.join(slow)}" if slow else "met on every run")
+        + f"; {first_text}",
         f"{paper.time_to_band[0]:g}-{paper.time_to_band[1]:g} s (Figs. 12-14)", not slow,
     ))  # fmt: skip
     for scenario in evaluation.scenarios:
@@ -198,11 +206,15 @@ def target_checks(evaluation: Evaluation, paper: PaperResults) -> list[Check]:
         if scenario.kind == "split":
             checks.append(_split_check(scenario, score))
         if scenario.kind == "jump":
-            follow = {w: s.time_to_follow for w, s in score.wheels.items() if s.follows}
-            met = bool(follow) and all(t is not None and t <= TARGET_FOLLOW for t in follow.values())
+            wheels = {w: s for w, s in score.wheels.items() if s.follows}
+            met = bool(wheels) and all(
+                s.time_to_follow is not None and s.time_to_follow <= TARGET_FOLLOW for s in wheels.values()
+            )
             checks.append(Check(
-                f"{scenario.name}: every wheel follows the change of road within {TARGET_FOLLOW} s",
-                ", ".join(f"{w.upper()} {_seconds(t)}" for w, t in follow.items()) or "no change during braking",
+                f"{scenario.name}: every wheel follows the change of road within {TARGET_FOLLOW} s "
+                "(in band from then to the end of braking)",
+                ", ".join(f"{w.upper()} {_seconds(s.time_to_follow)} (first {_seconds(s.first_follow)})"
+                          for w, s in wheels.items()) or "no change during braking",
                 "estimates below 0.2 about 1.5 s after the change (Fig. 18)", met,
             ))  # fmt: skip
     return checks
@@ -302,9 +314,13 @@ _METHOD = f"""\
   wheels' samples (the paper gives one number per run); on the jump run it is also split by the
   highest / lowest true mu, on the split run by side, as Table 5 does.
 - **MAE**: mean absolute error over the same samples, four wheels pooled.
-- **Time to band**: from a braking onset until the estimate enters its band and stays there for the
-  rest of that braking's window; the worst wheel and braking of the run ("never": some wheel does
-  not settle). The jump check measures the same from the change of the true mu under each wheel.
+- **Time to band** (*stays*, the issue's definition and the one judged): from a braking onset until
+  the estimate enters its band and stays there for the rest of that braking's window, down to
+  0.2 km/h; the worst wheel and braking of the run ("never": some wheel is out of band on the last
+  window sample). One 10 ms excursion just outside the band near standstill therefore counts. *first*:
+  from the onset to the first in-band sample, the paper's "reached ... within" reading, shown beside
+  it, not judged (on asphalt the estimator's default 0.9, held until its first estimate, is already
+  in band). The jump check measures both from the change of the true mu under each wheel.
 - **Eq. 6 correlation**: undefined on a run whose true mu under a wheel is constant, so it is pooled
   per wheel over every scored sample of the normal-braking runs (kinds normal + cycles) and of the
   extreme runs (abs + jump + split); each sample weighs the same, so long runs weigh more. Per-run

@@ -16,7 +16,8 @@ this module decides *which samples* they are applied to:
   reported beside it.
 - Time to band: from each braking onset until the estimate enters its band and stays in it for the
   rest of that braking's window (the worst braking of the run counts). Time to follow: the same from
-  each change of the true mu's road class during a braking (the jump run).
+  each change of the true mu's road class during a braking (the jump run). Beside both, the time to
+  the first in-band sample ("first"), the paper's "reached ... within" reading.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from roadmu.metrics import Score, correlation, surface_name, time_to_band
+from roadmu.metrics import Score, correlation, in_band, surface_name, time_to_band
 
 WHEELS = ("fl", "fr", "rl", "rr")
 SIDES = {"left": ("fl", "rl"), "right": ("fr", "rr")}
@@ -71,6 +72,8 @@ class WheelScore:
     coverage: float  # share of window samples flagged valid (nan without flags)
     time_to_band: float | None  # worst over the run's braking onsets
     time_to_follow: float | None  # worst over changes of the truth's road class; None if none
+    first_in_band: float | None  # worst time from an onset to the first in-band sample
+    first_follow: float | None  # worst time from a change of road class to the first in-band sample
     follows: int  # changes of the truth's road class within a braking window
     correlation: float | None  # eq. 6 over this run's window samples; None for a constant truth
 
@@ -94,6 +97,12 @@ class RunScore:
     def worst_time_to_band(self) -> float | None:
         """The slowest wheel's time to band [s]; None if some wheel never settles or nothing braked."""
         times = [w.time_to_band for w in self.wheels.values()]
+        return None if not times or any(t is None for t in times) else max(times)
+
+    @property
+    def worst_first_in_band(self) -> float | None:
+        """The slowest wheel's time to its first in-band sample [s]; None if some wheel never gets there."""
+        times = [w.first_in_band for w in self.wheels.values()]
         return None if not times or any(t is None for t in times) else max(times)
 
 
@@ -137,6 +146,12 @@ def _surfaces(truth: np.ndarray) -> np.ndarray:
     return np.array([surface_name(float(v)) for v in values], dtype=object)[inverse.reshape(truth.shape)]
 
 
+def _first_in_band(time: np.ndarray, estimate: np.ndarray, truth: np.ndarray, start: float) -> float | None:
+    """Seconds from ``start`` to the first sample in band (the paper's "reached ... within"), None if none."""
+    inside = np.flatnonzero(in_band(estimate, truth))
+    return float(time[inside[0]] - start) if inside.size else None
+
+
 def _worst(times: list[float | None]) -> float | None:
     return None if any(t is None for t in times) else max(times)
 
@@ -146,16 +161,18 @@ def _wheel(trace: RunTrace, wheel: str, brakings: list[Braking], window: np.ndar
     truth = np.asarray(trace.truth[wheel], dtype=float)
     estimate = np.asarray(trace.estimate[wheel], dtype=float)
     valid = None if trace.valid is None else np.asarray(trace.valid[wheel]).astype(bool)
-    onset_times, follow_times = [], []
+    onset_times, follow_times, onset_firsts, follow_firsts = [], [], [], []
     for braking in brakings:
         if not braking.window.any():
             continue
         w = braking.window
         onset_times.append(time_to_band(time[w], estimate[w], truth[w], braking.onset))
+        onset_firsts.append(_first_in_band(time[w], estimate[w], truth[w], braking.onset))
         surfaces = _surfaces(truth[w])
         for k in np.flatnonzero(surfaces[1:] != surfaces[:-1]) + 1:
             change = float(time[w][k])
             follow_times.append(time_to_band(time[w][k:], estimate[w][k:], truth[w][k:], change))
+            follow_firsts.append(_first_in_band(time[w][k:], estimate[w][k:], truth[w][k:], change))
     in_window = window & (valid if valid is not None else True)
     return WheelScore(
         score=Score.of(estimate[window], truth[window]),
@@ -165,6 +182,8 @@ def _wheel(trace: RunTrace, wheel: str, brakings: list[Braking], window: np.ndar
         coverage=float(np.mean(valid[window])) if valid is not None and window.any() else float("nan"),
         time_to_band=_worst(onset_times) if onset_times else None,
         time_to_follow=_worst(follow_times) if follow_times else None,
+        first_in_band=_worst(onset_firsts) if onset_firsts else None,
+        first_follow=_worst(follow_firsts) if follow_firsts else None,
         follows=len(follow_times),
         correlation=correlation(truth[window], estimate[window]),
     )
@@ -254,7 +273,8 @@ def format_run_score(score: RunScore) -> str:
             f"  all {pct(score.valid_overall.outlier_share)}  [%]"),
         row("MAE, every sample", {w: f"{s.score.mae:5.3f}" for w, s in wheels.items()},
             f"  all {score.overall.mae:5.3f}"),
-        row("time to band", {w: seconds(s.time_to_band) for w, s in wheels.items()}, "  [s]"),
+        row("time to band (stays)", {w: seconds(s.time_to_band) for w, s in wheels.items()}, "  [s]"),
+        row("time to band (first)", {w: seconds(s.first_in_band) for w, s in wheels.items()}, "  [s]"),
         row("eq. 6 correlation", {w: "undef." if s.correlation is None else f"{s.correlation:5.3f}"
                                   for w, s in wheels.items()}, "  (undef.: constant true mu)"),
     ]  # fmt: skip

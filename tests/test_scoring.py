@@ -75,6 +75,10 @@ def test_time_to_follow_a_change_of_road_during_braking():
     wheel = score.wheels["rr"]
     assert wheel.follows == 1
     assert wheel.time_to_follow == pytest.approx(0.3)
+    late_estimate = estimate.copy()
+    late_estimate[(time > 2.5) & (time < 2.6)] = 0.3  # a late excursion: in band first, settled later
+    late = score_run(braking_run(truth, late_estimate)).wheels["rr"]
+    assert late.first_follow == pytest.approx(0.3) and late.time_to_follow == pytest.approx(0.6)
     assert list(score.by_surface) == ["ice", "asphalt"]  # lowest true mu first
     assert score.by_surface["ice"].outlier_share > 0 and score.by_surface["asphalt"].outlier_share == 0
     assert wheel.correlation == pytest.approx(correlation(truth[find_brakings(

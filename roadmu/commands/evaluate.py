@@ -139,10 +139,10 @@ def run(args: argparse.Namespace) -> int:
     report = write_report(evaluation, paper, context, args.out / "report.md")
 
     for n in input_sets:
-        print(f"{n}-input: outliers [%] per run (all wheels), MAE, time to band [s]")
+        print(f"{n}-input: outliers [%] per run (all wheels), paper, MAE, time to band [s]")
         for row in outlier_rows(evaluation, n, paper):
-            print(f"  {row['run']:15s} {row['all wheels']:>28s}  paper {row['paper']:>18s}  MAE {row['MAE']}"
-                  f"  time to band {row['time to band']}")  # fmt: skip
+            print(f"  {row['run']:15s} {row['all wheels']:>30s}  paper {row['paper']:>22s}  MAE {row['MAE']}"
+                  f"  time to band (stays / first) {row['time to band: stays / first']}")  # fmt: skip
     for check in target_checks(evaluation, paper):
         print(f"{'met   ' if check.met else 'MISSED'} {check.target}: {check.measured}")
     for path in (*written, report):
