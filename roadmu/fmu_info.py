@@ -43,3 +43,10 @@ def model_card(fmu: str | Path) -> dict | None:
     with zipfile.ZipFile(fmu) as archive:
         name = WEIGHTS_FOLDER + "model_card.json"
         return json.loads(archive.read(name)) if name in archive.namelist() else None
+
+
+def stale_weights(fmu: str | Path, weights_dir: str | Path) -> list[str]:
+    """Weight files the FMU ships that differ from (or are missing in) ``weights_dir``: a build older
+    than the sources. Empty for an FMU without weight files."""
+    source = source_weight_hashes(weights_dir)
+    return [name for name, digest in weight_hashes(fmu).items() if source.get(name) != digest]

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from roadmu import fmu_info, paths
 from roadmu.batch import BatchError, RunSetup, default_jobs, estimator_column, run_scenarios
+from roadmu.estimator.network import WEIGHTS_DIR
 from roadmu.evaluation import Evaluation, evaluate_records
 from roadmu.paper_results import load_paper_results
 from roadmu.plots import EstimateSet, save_run_plot
@@ -117,6 +118,10 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
             return 2
+    stale = fmu_info.stale_weights(args.fmu, WEIGHTS_DIR)
+    if stale:
+        print(f"note: {args.fmu} ships other weights than {WEIGHTS_DIR} ({', '.join(stale)}): an old build? "
+              "Rebuild with: python build.py")  # fmt: skip
     setup = RunSetup(args.vehicle, args.fmu, input_sets)
     try:
         records = run_scenarios(setup, names, jobs=args.jobs)

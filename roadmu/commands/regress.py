@@ -21,6 +21,7 @@ from pathlib import Path
 
 from roadmu import fmu_info, paths
 from roadmu.batch import BatchError, RunSetup, default_jobs, run_scenarios
+from roadmu.estimator.network import WEIGHTS_DIR
 from roadmu.regression import (
     REFERENCE_DIR,
     SETTINGS_NAME,
@@ -85,6 +86,11 @@ def _notes(settings: Settings, vehicle: Path, estimator: Path) -> list[str]:
 def update(args: argparse.Namespace, vehicle: Path, estimator: Path) -> int:
     if args.scenarios:
         print("roadmu regress: error: --update regenerates every run; drop --scenarios", file=sys.stderr)
+        return 2
+    stale = fmu_info.stale_weights(estimator, WEIGHTS_DIR)
+    if stale:
+        print(f"roadmu regress: error: {estimator} ships other weights than {WEIGHTS_DIR} ({', '.join(stale)}); "
+              f"rebuild it first: {UPDATE_COMMAND}", file=sys.stderr)  # fmt: skip
         return 2
     settings_path = args.references / SETTINGS_NAME
     old = read_settings(settings_path) if settings_path.exists() else Settings()
@@ -182,5 +188,6 @@ def run(args: argparse.Namespace) -> int:
     except BatchError as error:
         print(f"roadmu regress: {error}", file=sys.stderr)
         return 1
-    print(f"regress: {time.perf_counter() - started:.1f} s wall time")
+    if status != 2:
+        print(f"regress: {time.perf_counter() - started:.1f} s wall time")
     return status
