@@ -20,11 +20,10 @@ from fmpy.util import read_csv, write_csv
 
 from roadmu import scoring
 from roadmu.fmi import fmi_logging
+from roadmu.metrics import in_band
 
 WHEELS = ("fl", "fr", "rl", "rr")
 TRUTH_COLUMNS = tuple(f"mu_{w}" for w in WHEELS)
-# Road bands of the paper (icy, snowy, asphalt) plus the gap between them, as road_class.py codes them.
-BAND_EDGES = (0.2, 0.5, 0.8)
 
 
 class TraceError(ValueError):
@@ -121,10 +120,6 @@ def run_fmu(
     return result, list(messages)
 
 
-def _band(mu: np.ndarray) -> np.ndarray:
-    return np.searchsorted(np.array(BAND_EDGES), mu, side="right")
-
-
 def summarise(trace: np.ndarray, result: np.ndarray, messages=()) -> ReplaySummary:
     """Summary figures of a replay; ``result`` row k holds the outputs after trace row k."""
     names = trace.dtype.names
@@ -143,7 +138,7 @@ def summarise(trace: np.ndarray, result: np.ndarray, messages=()) -> ReplaySumma
         summary.mean_estimate[w] = float(estimate[valid].mean()) if valid.any() else float("nan")
         if f"mu_{w}" in names and valid.any():
             truth = np.asarray(trace[f"mu_{w}"], dtype=float)[1:][valid]
-            summary.in_band_share[w] = float(np.mean(_band(estimate[valid]) == _band(truth)))
+            summary.in_band_share[w] = float(np.mean(in_band(estimate[valid], truth)))
             summary.mae[w] = float(np.mean(np.abs(estimate[valid] - truth)))
     if all(c in names for c in TRUTH_COLUMNS):
         # Row k of the result holds the outputs after trace row k: score them against row k + 1.

@@ -90,3 +90,16 @@ def cycles(step: float = 1e-3) -> Trace:
             vx[k] = 17.0
     omega = np.repeat((vx * (1 - np.where(pressure > 0, 0.04, 0.0)) / RADIUS)[:, None], 4, axis=1)
     return Trace(time, vx, omega, np.repeat(pressure[:, None], 4, axis=1), np.full(count, 2150.0))
+
+
+def in_process_estimates(trace: Trace, **params) -> tuple[np.ndarray, np.ndarray]:
+    """mu_hat [T, 4] and mu_valid [T, 4] of the in-process estimator (shipped weights) after each row."""
+    from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
+
+    estimator = FrictionEstimator(EstimatorParams(**params))
+    mu, valid = [], []
+    for k in range(len(trace.time)):
+        estimator.step(*trace.row(k))
+        mu.append(estimator.mu_hat.copy())
+        valid.append(estimator.valid.copy())
+    return np.array(mu), np.array(valid)

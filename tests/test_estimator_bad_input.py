@@ -20,12 +20,14 @@ def drive(corrupt, wheels_hit, code_bit, trace=None):
     """Run a braking with ``corrupt(t, vx, omega, pressure, mass)`` applied during the fault window."""
     trace = trace or braking(decel=5.0, duration=5.0)
     estimator = FrictionEstimator()
+    clean = FrictionEstimator()  # the same trace without the fault
     before = during = after = None
     codes = set()
     for k in range(len(trace.time)):
         t, vx, omega, pressure, mass = trace.row(k)
         if FAULT_START <= t < FAULT_END:
             vx, omega, pressure, mass = corrupt(t, vx, omega, pressure, mass)
+        clean.step(*trace.row(k))
         code = estimator.step(t, vx, omega, pressure, mass)
         outputs = np.concatenate([estimator.mu_hat, estimator.valid, estimator.road_class])
         assert np.all(np.isfinite(outputs)), f"non-finite output at t = {t}"
@@ -37,6 +39,7 @@ def drive(corrupt, wheels_hit, code_bit, trace=None):
             during = (estimator.mu_hat.copy(), estimator.valid.copy())
         if t == pytest.approx(FAULT_END + 0.2):
             after = (estimator.mu_hat.copy(), estimator.valid.copy(), code)
+            clean_mu = clean.mu_hat.copy()
     assert all(c & code_bit for c in codes), f"fault bit {code_bit} not raised: {codes}"
     assert before[1].all()
     hit = list(wheels_hit)
@@ -46,7 +49,8 @@ def drive(corrupt, wheels_hit, code_bit, trace=None):
     np.testing.assert_array_equal(during[0][hit], before[0][hit])  # held
     mu, valid, code = after
     assert code == 0 and valid.all(), "recovered 0.2 s after the fault"
-    np.testing.assert_allclose(mu, 5.0 / 9.80665, rtol=5e-3)
+    # Once the buffers hold only sane samples again, the estimate is that of the run without the fault.
+    np.testing.assert_allclose(mu, clean_mu, rtol=1e-12)
     messages = estimator.pop_messages()
     assert messages[0][0] == "warning" and inputs.describe_faults(code_bit) in messages[0][1]
     assert messages[-1][0] == "info" and "plausible again" in messages[-1][1]

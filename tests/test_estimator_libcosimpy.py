@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from conftest import run_fresh
-from estimator_traces import braking
+from estimator_traces import braking, in_process_estimates
 
 
 def test_libcosimpy_and_fmpy_give_identical_outputs(fmu_dir, tmp_path):
@@ -40,4 +40,5 @@ def test_libcosimpy_and_fmpy_give_identical_outputs(fmu_dir, tmp_path):
     assert result["rows"] == [4000, 4000]
     assert all(d == 0.0 for d in result["differences"].values()), result["differences"]
     assert result["valid_share"] > 0.5  # the run did estimate
-    assert abs(result["final_mu"] - 7.0 / 9.80665) < 0.01
+    mu, _ = in_process_estimates(trace, input_set=5, buffer_length=8)
+    assert result["final_mu"] == mu[-2, 0]  # the FMU's row k holds the outputs after trace row k

@@ -1,4 +1,4 @@
-"""Eq. 5 network: weight files, normalisation from the file, shared vs per-wheel weights, placeholder."""
+"""Eq. 5 network: weight files, normalisation from the file, shared vs per-wheel weights, shipped weights."""
 
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ import json
 import numpy as np
 import pytest
 from roadmu.estimator.features import FEATURE_NAMES
-from roadmu.estimator.make_placeholder_weights import placeholder_arrays
 from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, save_weights, weights_path
 
 GRAVITY = 9.80665
@@ -101,23 +100,23 @@ def test_save_weights_is_byte_reproducible_and_loads_back(tmp_path):
     np.testing.assert_array_equal(Network.load(tmp_path / "a.npz")(x), Network(arrays)(x))
 
 
-@pytest.mark.parametrize("input_set", [4, 5, 6])
-def test_placeholder_is_the_utilised_friction(input_set, tmp_path):
-    network = Network.load(weights_path(input_set))
-    assert network.feature_names == FEATURE_NAMES[:input_set]
-    assert not network.per_wheel
-    x = features_for(input_set)
-    np.testing.assert_allclose(network(x), -x[:, 1] / GRAVITY, rtol=2e-3)
-    # The shipped files are exactly what the generator script writes.
-    data = save_weights(tmp_path / "regenerated.npz", placeholder_arrays(input_set))
-    assert data == weights_path(input_set).read_bytes()
+def test_the_shipped_weights_are_the_trained_ones_of_the_model_card():
+    from roadmu.training.config import TrainConfig
 
-
-def test_model_card_says_placeholder_and_hashes_the_files():
     card = json.loads((WEIGHTS_DIR / "model_card.json").read_text())
-    assert card["status"] == "placeholder"
-    assert "PLACEHOLDER" in card["summary"]
+    config = TrainConfig.load()
+    assert card["status"] == "trained"
     assert set(card["files"]) == {f"input_set_{n}.npz" for n in (4, 5, 6)}
     for name, entry in card["files"].items():
         assert hashlib.sha256((WEIGHTS_DIR / name).read_bytes()).hexdigest() == entry["sha256"]
         assert entry["features"] == list(FEATURE_NAMES[: entry["input_set"]])
+        network = Network.load(WEIGHTS_DIR / name)
+        assert network.feature_names == FEATURE_NAMES[: entry["input_set"]]
+        # The normalisation maxima live in the weight file and are those of the training config.
+        np.testing.assert_array_equal(network.feature_max, config.feature_max[: entry["input_set"]])
+        assert network.per_wheel == entry["per_axle"]
+        x = features_for(entry["input_set"])
+        same_inputs = np.repeat(x[:1], 4, axis=0)
+        mu = network(same_inputs)
+        if entry["per_axle"]:  # one network per axle: left and right wheels agree, front and rear may not
+            assert mu[0] == mu[1] and mu[2] == mu[3]

@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 from conftest import REPO_ROOT
-from estimator_traces import braking
+from estimator_traces import braking, in_process_estimates
 from fmpy.util import read_csv, write_csv
 
 
@@ -19,7 +19,8 @@ def replay(*args):
 
 
 def test_replay_writes_estimates_and_prints_accuracy(fmu_dir, tmp_path):
-    trace = braking(step=2e-3, decel=6.0).structured(truth=0.6)
+    synthetic = braking(step=2e-3, decel=6.0)
+    trace = synthetic.structured(truth=0.6)
     write_csv(str(tmp_path / "trace.csv"), trace)
     out = tmp_path / "estimates.csv"
     result = replay(
@@ -29,11 +30,14 @@ def test_replay_writes_estimates_and_prints_accuracy(fmu_dir, tmp_path):
     estimates = read_csv(str(out))
     assert len(estimates) == len(trace) - 1
     assert {"mu_hat_fl", "mu_valid_rr", "road_class_fl", "input_fault"} <= set(estimates.dtype.names)
-    valid = estimates["mu_valid_fl"].astype(bool) & (estimates["time"] > 1.3)  # buffer past the onset
-    np.testing.assert_allclose(estimates["mu_hat_fl"][valid], 6.0 / 9.80665, rtol=5e-3)
+    mu, valid = in_process_estimates(synthetic, input_set=5)
+    # CSV row k holds the outputs after trace row k; the CSV rounds to its printed precision.
+    np.testing.assert_allclose(estimates["mu_hat_fl"], mu[:-1, 0], rtol=1e-6)
+    np.testing.assert_array_equal(estimates["mu_valid_fl"].astype(bool), valid[:-1, 0])
     assert "in truth band (valid)" in result.stdout and "MAE while braking" in result.stdout
     mae = float(result.stdout.split("MAE while braking")[1].split()[1])
-    assert abs(mae - abs(6.0 / 9.80665 - 0.6)) < 0.005
+    scored = valid[:-1, 0] & estimates["braking"].astype(bool)
+    assert abs(mae - np.mean(np.abs(mu[:-1, 0][scored] - 0.6))) < 0.0006
 
 
 def test_replay_without_ground_truth_says_so(fmu_dir, tmp_path):
