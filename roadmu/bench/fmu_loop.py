@@ -1,9 +1,9 @@
 """Per-step cost of several FMUs in one fmpy FMU2Slave master loop, on the same trace.
 
-The pattern of benchmarks/bench_estimator_step.py: every FMU gets, per communication step, the same
-five FMI calls (fmi2SetReal of the 10 estimator inputs, fmi2DoStep, fmi2GetReal, fmi2GetInteger and
-fmi2GetBoolean of all its outputs), each FMU's calls are timed separately, and the order of the FMUs
-rotates from step to step so that all see the same machine load. An FMU without the estimator inputs
+Every FMU gets, per communication step, the same five FMI calls (fmi2SetReal of the 10 estimator
+inputs, fmi2DoStep, fmi2GetReal, fmi2GetInteger and fmi2GetBoolean of all its outputs), each FMU's
+calls are timed separately, and the order of the FMUs rotates from step to step so that all see the
+same machine load. An FMU without the estimator inputs
 (EmptyC has one input, ``u``) gets its first input set 10 times.
 
 The calls go through FMU2Slave's ctypes functions with value-reference and value buffers built once,

@@ -20,12 +20,12 @@ from __future__ import annotations
 import shutil
 import subprocess
 import tempfile
-import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import fmpy
 
+from roadmu.fmi.archive import write_fmu_archive
 from roadmu.fmi.c_variables import c_variables_header
 from roadmu.fmi.interface import load_interface
 from roadmu.fmi.model_description import CoSimulationCapabilities, content_guid, model_description_xml
@@ -34,23 +34,18 @@ COMMON_DIR = Path(__file__).resolve().parent / "c_runtime"
 FMI2_HEADERS = Path(fmpy.__file__).parent / "c-code"
 FMI2_HEADER_NAMES = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-fvisibility=default")
-# Fixed timestamp for every zip entry: the same sources give a byte-identical FMU.
-ZIP_DATE = (2026, 1, 1, 0, 0, 0)
+# The categories the C runtime (c_runtime/fmi2_cosim.c) and the models log under.
+LOG_CATEGORIES = (
+    ("logStatusWarning", "Log messages with fmi2Warning status."),
+    ("logStatusError", "Log messages with fmi2Error status."),
+    ("logAll", "Log all messages (only when logging is on)."),
+)
 
 
 def _collect_sources(model_dir: Path, extra_sources: Sequence[Path]) -> list[Path]:
     sources = sorted(model_dir.glob("*.c")) + sorted(model_dir.glob("*.h"))
     sources += sorted(COMMON_DIR.glob("*.c")) + sorted(COMMON_DIR.glob("*.h"))
     return sources + list(extra_sources)
-
-
-def _write_zip(path: Path, files: dict[str, bytes]) -> None:
-    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
-        for name in sorted(files):
-            info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            archive.writestr(info, files[name])
 
 
 def build_c_fmu(
@@ -81,7 +76,9 @@ def build_c_fmu(
     xml = model_description_xml(
         interface,
         guid=guid,
-        capabilities=CoSimulationCapabilities(source_files=tuple(source_names)),
+        capabilities=CoSimulationCapabilities(
+            source_files=tuple(source_names), log_categories=LOG_CATEGORIES
+        ),
     )
 
     with tempfile.TemporaryDirectory(prefix=f"roadmu-{name}-") as tmp:
@@ -119,7 +116,4 @@ def build_c_fmu(
         if readme.exists():
             files["documentation/readme.md"] = readme.read_bytes()
 
-    dest_dir.mkdir(parents=True, exist_ok=True)
-    fmu_path = dest_dir / f"{name}.fmu"
-    _write_zip(fmu_path, files)
-    return fmu_path
+    return write_fmu_archive(Path(dest_dir) / f"{name}.fmu", files)

@@ -28,6 +28,8 @@ class CoSimulationCapabilities:
     can_serialize_fmu_state: bool = True
     can_handle_variable_communication_step_size: bool = True
     source_files: tuple[str, ...] = field(default_factory=tuple)
+    # name -> description of the categories the FMU logs under (FMI 2 <LogCategories>)
+    log_categories: tuple[tuple[str, str], ...] = field(default_factory=tuple)
 
 
 def content_guid(*parts: bytes) -> str:
@@ -124,6 +126,11 @@ def model_description_xml(
         unit_element = ET.SubElement(unit_definitions, "Unit", {"name": unit})
         base = {key: _format_value(value) for key, value in UNITS[unit].items()}
         ET.SubElement(unit_element, "BaseUnit", base)
+
+    if capabilities.log_categories:
+        categories = ET.SubElement(root, "LogCategories")
+        for name, description in capabilities.log_categories:
+            ET.SubElement(categories, "Category", {"name": name, "description": description})
 
     ET.SubElement(
         root,

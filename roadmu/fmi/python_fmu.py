@@ -29,31 +29,30 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
+from roadmu.fmi.archive import write_fmu_archive
 from roadmu.fmi.interface import Interface, load_interface
 from roadmu.fmi.model_description import CoSimulationCapabilities, content_guid, model_description_xml
 from roadmu.paths import REPO_ROOT
 
 FMU_SRC = REPO_ROOT / "fmu_src"
-ZIP_DATE = (2026, 1, 1, 0, 0, 0)
 INTERFACE_JSON = "interface.json"
-# Log categories of pythonfmu's Fmi2Slave: a message with status s goes to logStatus<S>, else logAll.
-LOG_CATEGORIES = {
-    "logStatusWarning": "Log messages with fmi2Warning status.",
-    "logStatusDiscard": "Log messages with fmi2Discard status.",
-    "logStatusError": "Log messages with fmi2Error status.",
-    "logStatusFatal": "Log messages with fmi2Fatal status.",
-    "logAll": "Log all messages.",
-}
 # State get/set works once the script overrides _get_fmu_state/_set_fmu_state to save everything.
+# Log categories of pythonfmu's Fmi2Slave: a message with status s goes to logStatus<S>, else logAll.
 CAPABILITIES = CoSimulationCapabilities(
     can_get_and_set_fmu_state=True,
     can_serialize_fmu_state=True,
     can_handle_variable_communication_step_size=True,
+    log_categories=(
+        ("logStatusWarning", "Log messages with fmi2Warning status."),
+        ("logStatusDiscard", "Log messages with fmi2Discard status."),
+        ("logStatusError", "Log messages with fmi2Error status."),
+        ("logStatusFatal", "Log messages with fmi2Fatal status."),
+        ("logAll", "Log all messages."),
+    ),
 )
 
 
@@ -96,27 +95,6 @@ def _run_pythonfmu(stage: Path, script: str, project_files: list[str], out_dir: 
     return fmus[0]
 
 
-def _with_log_categories(xml: bytes) -> bytes:
-    root = ET.fromstring(xml)
-    categories = ET.Element("LogCategories")
-    for name, description in LOG_CATEGORIES.items():
-        ET.SubElement(categories, "Category", {"name": name, "description": description})
-    # FMI 2 order: ..., UnitDefinitions, TypeDefinitions, LogCategories, DefaultExperiment, ...
-    position = list(root).index(root.find("DefaultExperiment"))
-    root.insert(position, categories)
-    ET.indent(root)
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True) + b"\n"
-
-
-def _write_zip(path: Path, files: dict[str, bytes]) -> None:
-    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
-        for name in sorted(files):
-            info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = 0o644 << 16
-            archive.writestr(info, files[name])
-
-
 def build_python_fmu(model_dir: Path, dest_dir: Path) -> Path:
     """Build ``model_dir`` (a folder as described above) into ``dest_dir/<Name>.fmu``; return its path."""
     model_dir = Path(model_dir)
@@ -147,14 +125,8 @@ def build_python_fmu(model_dir: Path, dest_dir: Path) -> Path:
             }
 
     guid = content_guid(interface_path.read_bytes(), *(n.encode() + b"\0" + files[n] for n in sorted(files)))
-    files["modelDescription.xml"] = _with_log_categories(
-        model_description_xml(interface, guid=guid, capabilities=CAPABILITIES)
-    )
-    dest_dir = Path(dest_dir)
-    dest_dir.mkdir(parents=True, exist_ok=True)
-    fmu_path = dest_dir / f"{name}.fmu"
-    _write_zip(fmu_path, files)
-    return fmu_path
+    files["modelDescription.xml"] = model_description_xml(interface, guid=guid, capabilities=CAPABILITIES)
+    return write_fmu_archive(Path(dest_dir) / f"{name}.fmu", files)
 
 
 def python_builder(name: str) -> Callable[[Path], Path]:
