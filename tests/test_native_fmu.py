@@ -167,6 +167,9 @@ def _replace(values, index, value):
 
 
 BAD_INPUTS = {
+    "nan speed": (lambda v: _replace(v, 0, math.nan), inputs.NONFINITE),
+    "infinite wheel speed": (lambda v: _replace(v, 2, math.inf), inputs.NONFINITE),
+    "nan pressure": (lambda v: _replace(v, 7, math.nan), inputs.NONFINITE),
     "negative speed": (lambda v: _replace(v, 0, -5.0), inputs.NEGATIVE_SPEED),
     "absurd speed": (lambda v: _replace(v, 0, 150.0), inputs.ABSURD_SPEED),
     "negative wheel speed": (lambda v: _replace(v, 2, -20.0), inputs.NEGATIVE_SPEED),
@@ -216,30 +219,6 @@ def test_bad_input_warns_flags_holds_and_recovers_like_the_python_estimator(nati
     assert native_messages[0][0] == 1 and inputs.describe_faults(bit) in native_messages[0][1]
     assert "plausible again" in native_messages[-1][1]
     assert out["input_fault_code"] == 0 and all(out[f"mu_valid_{w}"] for w in WHEELS)  # recovered
-
-
-def test_a_nan_input_is_rejected_by_set_real_and_never_reaches_an_output(native, tmp_path):
-    # The shared C runtime (roadmu/fmi/c_runtime) rejects non-finite values in fmi2SetReal with fmi2Error
-    # and keeps the previous value; the Python FMU instead accepts them and flags input_fault_code 1.
-    # So the native FMU continues exactly like the Python estimator fed the last finite vx.
-    trace = braking(decel=5.0, duration=3.0)
-    fmu = Native(native, tmp_path / "fmu")
-    python = FrictionEstimator()
-    held = None
-    with fmi_logging.capture() as captured:
-        for k in range(len(trace.time) - 1):
-            t, values = _row(trace, k)
-            corrupt = FAULT_START <= t < 2.1
-            held = held if corrupt else values[0]
-            status, out = fmu.step(t, 1e-3, _replace(values, 0, math.nan) if corrupt else values)
-            python.step(t, held, values[1:5], values[5:9], values[9])
-            assert status == (3 if corrupt else 0)
-            assert all(math.isfinite(out[f"mu_hat_{w}"]) for w in WHEELS)
-            assert np.abs(np.array([out[f"mu_hat_{w}"] for w in WHEELS]) - python.mu_hat).max() <= TOLERANCE
-            assert [out[f"mu_valid_{w}"] for w in WHEELS] == python.valid.tolist()
-    fmu.close()
-    assert any("vx = nan is not finite" in m.message for m in captured)
-    assert all(out[f"mu_valid_{w}"] for w in WHEELS)
 
 
 @pytest.mark.parametrize(

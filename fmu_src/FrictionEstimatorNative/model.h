@@ -3,6 +3,10 @@
 #ifndef FRICTIONESTIMATORNATIVE_MODEL_H
 #define FRICTIONESTIMATORNATIVE_MODEL_H
 
+/* The estimator's input guard flags NaN/Inf inputs (fault bit 1) like the Python FMU does, so the
+ * runtime hands them over instead of rejecting them. */
+#define MODEL_ACCEPTS_NONFINITE_INPUTS 1
+
 #include "estimator.h"
 #include "variables.h"
 

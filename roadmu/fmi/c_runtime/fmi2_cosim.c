@@ -252,6 +252,13 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         double v = value[i];
         if (!info) return fmi2Error;
         if (check_settable(inst, "fmi2SetReal", info) != fmi2OK) return fmi2Error;
+#ifdef MODEL_ACCEPTS_NONFINITE_INPUTS
+        /* The model checks its inputs itself (flags, warns and holds its outputs on bad values). */
+        if (!isfinite(v) && info->causality == CAUSALITY_INPUT) {
+            *(double *)value_address(inst, info) = v;
+            continue;
+        }
+#endif
         if (!isfinite(v)) {
             /* Keep the previous value: a NaN must never reach the outputs. */
             fmu_log(&inst->log, fmi2Error, "logStatusError", "fmi2SetReal: %s = %g is not finite; value rejected",
