@@ -131,7 +131,7 @@ def test_20_ms_step_gives_the_same_gradients():
 def test_slip_stays_finite_with_a_locked_wheel_near_standstill():
     trace = braking(decel=8.0)
     trace.omega[trace.time > 1.5, 0] = 0.0  # front-left locks
-    result = run(trace)
+    result = run(trace, FeatureParams(estimate_min_speed=0.0))  # the paper's window, down to 0.2 km/h
     rows = result.updated[:, 0]
     slip = result.features[rows, 0, SLIP]
     assert np.all(np.isfinite(slip)) and slip.max() <= 1.0
@@ -139,6 +139,18 @@ def test_slip_stays_finite_with_a_locked_wheel_near_standstill():
     assert slip[locked_fast].max() == pytest.approx(1.0)
     # Below the 0.5 m/s floor the ratio shrinks with vx instead of dividing by almost zero.
     assert 0.0 < slip[-1] < 1.0
+
+
+def test_features_are_held_below_the_estimate_min_speed():
+    trace = braking(decel=8.0)
+    for min_speed in (2.0, 4.0):
+        result = run(trace, FeatureParams(estimate_min_speed=min_speed))
+        refreshed = result.updated.any(axis=1)
+        assert trace.vx[refreshed].min() > min_speed
+        last = np.flatnonzero(refreshed)[-1]
+        # held from the last refresh to the end, through the stop
+        assert np.all(result.features[last:] == result.features[last])
+        assert trace.vx[last + 1] <= min_speed + 8.0 * 0.01 + 1e-9
 
 
 def test_buffer_length_changes_the_averaging_span():

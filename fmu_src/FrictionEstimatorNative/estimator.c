@@ -25,6 +25,8 @@ int estimator_check_params(const EstimatorParams *p, char *error, unsigned size)
         snprintf(error, size, "brake_pressure_threshold must be finite and > 0, got %g", p->brake_pressure_threshold);
     else if (!(isfinite(p->brake_release_time) && p->brake_release_time >= 0))
         snprintf(error, size, "brake_release_time must be >= 0, got %g", p->brake_release_time);
+    else if (!(isfinite(p->estimate_min_speed) && p->estimate_min_speed >= 0))
+        snprintf(error, size, "estimate_min_speed must be >= 0, got %g", p->estimate_min_speed);
     else if (!(p->pressure_max > 0))
         snprintf(error, size, "pressure_max must be > 0, got %g", p->pressure_max);
     else
@@ -46,6 +48,7 @@ void estimator_init(Estimator *est, const EstimatorParams *params)
     est->feature_params.sample_time = params->sample_time;
     est->feature_params.brake_pressure_threshold = params->brake_pressure_threshold;
     est->feature_params.brake_release_time = params->brake_release_time;
+    est->feature_params.estimate_min_speed = params->estimate_min_speed;
     guard_reset(&est->guard);
     features_reset(&est->features);
     for (i = 0; i < N_WHEELS; i++) {

@@ -21,6 +21,7 @@ typedef struct {
     double sample_time;              /* [s] */
     double brake_pressure_threshold; /* [bar] */
     double brake_release_time;       /* [s] */
+    double estimate_min_speed;       /* [m/s] */
     double mu_default;               /* [1] */
     double pressure_max;             /* [bar] */
 } EstimatorParams;

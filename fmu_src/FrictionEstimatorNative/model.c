@@ -19,6 +19,7 @@ static EstimatorParams params_of(const ModelVariables *v)
     p.sample_time = v->sample_time;
     p.brake_pressure_threshold = v->brake_pressure_threshold;
     p.brake_release_time = v->brake_release_time;
+    p.estimate_min_speed = v->estimate_min_speed;
     p.mu_default = v->mu_default;
     p.pressure_max = v->pressure_max;
     return p;

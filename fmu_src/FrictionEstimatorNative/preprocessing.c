@@ -98,7 +98,7 @@ int features_update(FeatureState *s, const FeatureParams *params, double t, doub
     s->sample_index = (long long)k;
     push(s, params, t, vx, omega, pressure, wheel_ok);
     track_braking(s, params, t, vx, pressure);
-    if (s->braking && V_STOP < vx && vx < WINDOW_FRACTION * s->v0) {
+    if (s->braking && fmax(V_STOP, params->estimate_min_speed) < vx && vx < WINDOW_FRACTION * s->v0) {
         const int n = params->buffer_length;
         for (i = 0; i < N_WHEELS; i++) any_ready |= ready[i] = s->clean[i] >= n;
         if (any_ready) {

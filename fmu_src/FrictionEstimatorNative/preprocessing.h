@@ -1,7 +1,8 @@
 /* The paper's pre-processing, eq. 1-4, as a streaming per-sample feature extractor (mirrors
  * fmu_src/estimator/features.py, whose module docstring documents every choice: the text's meaning
  * of eq. 2-3 (means of slip and pressure), the fixed sample grid, continuously running buffers,
- * braking onset and end, the window 0.2 km/h < vx < 0.99 V0, the slip denominator floor).
+ * braking onset and end, the window max(0.2 km/h, estimate_min_speed) < vx < 0.99 V0, the slip
+ * denominator floor).
  *
  * Per wheel the features are, in this order: V0 [m/s], dVx [m/s2], slip [1], mass [kg],
  * P [bar], dP [bar/s]. The 4-, 5- and 6-input classifiers use the first 4, 5 or 6.
@@ -17,6 +18,7 @@ typedef struct {
     double sample_time;              /* [s] period of the buffer pushes */
     double brake_pressure_threshold; /* [bar] */
     double brake_release_time;       /* [s] */
+    double estimate_min_speed;       /* [m/s] features held below this speed */
 } FeatureParams;
 
 /* Plain data (no pointers): the FMU state is a byte copy of it. */

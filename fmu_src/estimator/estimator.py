@@ -43,6 +43,7 @@ class EstimatorParams:
     sample_time: float = 0.01  # s
     brake_pressure_threshold: float = 2.0  # bar
     brake_release_time: float = 0.3  # s
+    estimate_min_speed: float = 2.0  # m/s, features and estimate held below this speed
     mu_default: float = 0.9  # 1, mu_hat before a wheel's first estimate
     pressure_max: float = 300.0  # bar, larger pressures are rejected as absurd
 
@@ -61,6 +62,7 @@ class EstimatorParams:
             sample_time=self.sample_time,
             brake_pressure_threshold=self.brake_pressure_threshold,
             brake_release_time=self.brake_release_time,
+            estimate_min_speed=self.estimate_min_speed,
         )
 
     def input_limits(self) -> InputLimits:

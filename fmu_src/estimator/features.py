@@ -29,8 +29,12 @@ Choices where the paper is silent or self-contradictory:
   V0 is vx at that sample. **Braking end**: every pressure stays below the threshold for
   ``brake_release_time``; the next onset re-arms the window with a new V0 (the accelerate/brake
   cycles of the paper's Fig. 12-14), so ABS dumps shorter than that time do not restart braking.
-- **Window** of eq. 1-4: features are refreshed while braking and 0.2 km/h < vx < 0.99 V0 and
-  held otherwise (in particular below 0.2 km/h, at standstill).
+- **Window** of eq. 1-4: features are refreshed while braking and max(0.2 km/h,
+  ``estimate_min_speed``) < vx < 0.99 V0, and held otherwise. The paper holds them only below
+  0.2 km/h; near standstill, though, the slip ratio is dominated by the wheel-speed resolution
+  and the ABS has stopped regulating (locked wheels), so by default the features (and with them
+  the estimate) are held below 2 m/s (7.2 km/h). ``estimate_min_speed = 0`` gives the paper's
+  window.
 - **Slip ratio** denominator is ``max(|vx|, slip_speed_floor)`` and the ratio is clipped to
   [-1, 1], so it stays finite near standstill (a locked wheel gives 1 above the floor).
 
@@ -68,6 +72,7 @@ class FeatureParams:
     brake_pressure_threshold: float = 2.0  # bar
     brake_release_time: float = 0.3  # s
     slip_speed_floor: float = 0.5  # m/s
+    estimate_min_speed: float = 2.0  # m/s, features held below this speed (see the module doc)
 
     def __post_init__(self) -> None:
         if int(self.buffer_length) != self.buffer_length or self.buffer_length < 2:
@@ -76,6 +81,8 @@ class FeatureParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be finite and > 0, got {value}")
+        if not (math.isfinite(self.estimate_min_speed) and self.estimate_min_speed >= 0):
+            raise ValueError(f"estimate_min_speed must be >= 0, got {self.estimate_min_speed}")
         if not (math.isfinite(self.brake_release_time) and self.brake_release_time >= 0):
             raise ValueError(f"brake_release_time must be >= 0, got {self.brake_release_time}")
 
@@ -139,7 +146,7 @@ class FeatureExtractor:
         self.sample_index = k
         self._push(t, vx, omega, pressure, wheel_ok)
         self._track_braking(t, vx, pressure)
-        if self.braking and V_STOP < vx < WINDOW_FRACTION * self.v0:
+        if self.braking and max(V_STOP, params.estimate_min_speed) < vx < WINDOW_FRACTION * self.v0:
             n = params.buffer_length
             ready = np.array([count >= n for count in self.clean])
             if ready.any():
