@@ -25,6 +25,7 @@ class TrainConfig:
     learning_rate: float
     learning_rate_final: float
     weight_runs_equally: bool
+    kind_weights: dict[str, float]  # extra loss weight per run kind (normal, abs, cycles, jump, split)
     per_axle: bool
     output_range: tuple[float, float]
     feature_max: np.ndarray  # in the feature units, FEATURE_NAMES order
@@ -52,6 +53,7 @@ class TrainConfig:
             learning_rate=float(data["learning_rate"]),
             learning_rate_final=float(data["learning_rate_final"]),
             weight_runs_equally=bool(data["weight_runs_equally"]),
+            kind_weights={str(k): float(v) for k, v in data.get("kind_weights", {}).items()},
             per_axle=bool(data["per_axle"]),
             output_range=(float(data["output_range"][0]), float(data["output_range"][1])),
             feature_max=np.array([float(maxima[name]) for name in FEATURE_NAMES]),

@@ -87,6 +87,7 @@ def export(
         "dataset_rows": int(dataset.features.shape[0]),
         "seed": config.seed,
         "epochs": config.epochs,
+        "loss_weights": {"runs_equally": config.weight_runs_equally, "kinds": config.kind_weights},
         "torch_version": torch.__version__,
         "validation_note": (
             "Per true road mu of the held-out runs: share of estimates outside the paper's band (ice < 0.2, "

@@ -37,12 +37,17 @@ def class_targets(mu: np.ndarray) -> np.ndarray:
     ).astype(np.float32)
 
 
-def _row_weights(dataset: Dataset, rows: np.ndarray, equal_runs: bool) -> np.ndarray:
-    if not equal_runs:
-        return np.ones(rows.sum(), dtype=np.float32)
+def _row_weights(dataset: Dataset, rows: np.ndarray, config: TrainConfig) -> np.ndarray:
+    """Loss weight of each training row (mean 1): runs weigh equally, then optionally run kinds too."""
+    weights = np.ones(rows.sum())
     runs = dataset.run[rows]
-    counts = np.bincount(runs, minlength=dataset.run_names.size).astype(np.float64)
-    weights = 1.0 / counts[runs]
+    if config.weight_runs_equally:
+        counts = np.bincount(runs, minlength=dataset.run_names.size).astype(np.float64)
+        weights = weights / counts[runs]
+    if config.kind_weights:
+        kinds = dataset.run_kinds[runs]
+        for kind, factor in config.kind_weights.items():
+            weights[kinds == kind] *= factor
     return (weights / weights.mean()).astype(np.float32)
 
 
@@ -108,7 +113,7 @@ def _fit(
         features = torch.from_numpy(np.ascontiguousarray(dataset.features[rows, :input_set]))
         mu = dataset.mu[rows]
         target = torch.from_numpy(mu if config.target == "mu" else class_targets(mu))
-        weights = torch.from_numpy(_row_weights(dataset, rows, config.weight_runs_equally))
+        weights = torch.from_numpy(_row_weights(dataset, rows, config))
         model = FrictionNetwork(input_set, config.feature_max)
         optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
         total_steps = config.epochs * math.ceil(features.shape[0] / config.batch_size)
