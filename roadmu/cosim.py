@@ -96,14 +96,19 @@ class _Slave:
         self.outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _TYPES]
         self.inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in _TYPES]
         self.unzipdir = extract(str(self.path))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
+        self.fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
         self.callbacks = callbacks
         # The raw ctypes functions: fmpy's wrappers raise on errors but drop warnings and cost
         # a Python call frame per FMI call.
         self.raw = self.fmu._functions
-        self.out_groups = {t: _Group(_TYPES[t][0], [v.valueReference for v in self.outputs if v.type == t])
-                           for t in _TYPES}
+        self.out_groups = {
+            t: _Group(_TYPES[t][0], [v.valueReference for v in self.outputs if v.type == t]) for t in _TYPES
+        }
         self.out_groups = {t: g for t, g in self.out_groups.items() if g.size}
         self.in_groups: dict[str, tuple[_Group, np.ndarray]] = {}
 
@@ -127,8 +132,11 @@ class _Slave:
         if status == 1:
             log.warning("%s: %s at t = %g s returned warning", self.name, function, time)
             return
-        own = [f"  [{STATUS_LABELS[m.status] if 0 <= m.status < 6 else m.status}] {m.message}"
-               for m in messages if m.instance == self.name]
+        own = [
+            f"  [{STATUS_LABELS[m.status] if 0 <= m.status < 6 else m.status}] {m.message}"
+            for m in messages
+            if m.instance == self.name
+        ]
         text = "\n".join(own[-20:]) or "  (the FMU logged nothing)"
         raise FmiError(f"{self.name}: {function} at t = {time:g} s returned {label}; FMU log:\n{text}")
 
@@ -141,7 +149,9 @@ class _Slave:
             own = own or "  (the FMU logged nothing)"
             raise FmiError(f"{self.name}: fmi2Instantiate failed ({error}); FMU log:\n{own}") from None
 
-    def set_values(self, values: Mapping[str, ParameterValue], time: float, messages: Iterable[FmuMessage]) -> None:
+    def set_values(
+        self, values: Mapping[str, ParameterValue], time: float, messages: Iterable[FmuMessage]
+    ) -> None:
         for name, value in values.items():
             variable = self.variables.get(name)
             if variable is None or variable.causality not in ("parameter", "input"):
@@ -171,7 +181,7 @@ class _Slave:
             status = self.raw[getter](component, group.vr, group.size, group.buffer)
             if status:
                 self.check(status, getter, time, messages)
-            bus[offset:offset + group.size] = group.view
+            bus[offset : offset + group.size] = group.view
             offset += group.size
 
     def free_instance(self) -> None:
@@ -285,14 +295,26 @@ class CoSimulation:
                 bus[:n_ext] = ext_values[0]
             for slave, offset in zip(self.slaves, offsets, strict=True):
                 slave.instantiate(messages)
-                slave.check(slave.raw["fmi2SetupExperiment"](slave.fmu.component, 0, 0.0, 0.0, 1, times[-1]),
-                            "fmi2SetupExperiment", 0.0, messages)
+                slave.check(
+                    slave.raw["fmi2SetupExperiment"](slave.fmu.component, 0, 0.0, 0.0, 1, times[-1]),
+                    "fmi2SetupExperiment",
+                    0.0,
+                    messages,
+                )
                 slave.set_values({**slave.parameters, **parameters.get(slave.name, {})}, 0.0, messages)
-                slave.check(self._call(slave, "fmi2EnterInitializationMode"), "fmi2EnterInitializationMode",
-                            0.0, messages)
+                slave.check(
+                    self._call(slave, "fmi2EnterInitializationMode"),
+                    "fmi2EnterInitializationMode",
+                    0.0,
+                    messages,
+                )
                 slave.set_inputs(bus, 0.0, messages)
-                slave.check(self._call(slave, "fmi2ExitInitializationMode"), "fmi2ExitInitializationMode",
-                            0.0, messages)
+                slave.check(
+                    self._call(slave, "fmi2ExitInitializationMode"),
+                    "fmi2ExitInitializationMode",
+                    0.0,
+                    messages,
+                )
                 slave.get_outputs(bus, offset, 0.0, messages)
             record[0] = bus
             row = 1
@@ -319,9 +341,11 @@ class CoSimulation:
         finally:
             for slave in self.slaves:
                 slave.free_instance()
-        result = np.empty(len(record_at), dtype=[("time", np.float64)] +
-                          [(c, _TYPES[t][3]) for c, t in zip(columns, types, strict=True)])
-        result["time"] = times[::self.decimation]
+        result = np.empty(
+            len(record_at),
+            dtype=[("time", np.float64)] + [(c, _TYPES[t][3]) for c, t in zip(columns, types, strict=True)],
+        )
+        result["time"] = times[:: self.decimation]
         for index, column in enumerate(columns):
             result[column] = record[:, index]
         return result
@@ -341,8 +365,14 @@ def write_csv(result: np.ndarray, path: str | Path) -> Path:
     table = np.empty(len(result), dtype=[(n, np.float64) for n in names])
     for n, c in zip(names, columns, strict=True):
         table[n] = c
-    np.savetxt(path, np.column_stack([table[n] for n in names]), delimiter=",", header=",".join(names),
-               comments="", fmt=formats)
+    np.savetxt(
+        path,
+        np.column_stack([table[n] for n in names]),
+        delimiter=",",
+        header=",".join(names),
+        comments="",
+        fmt=formats,
+    )
     return path
 
 

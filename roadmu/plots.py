@@ -33,12 +33,14 @@ class EstimateSet:
     mu_hat: Mapping[str, np.ndarray]
 
 
-def estimates_from_result(result: np.ndarray, label: str = "estimate",
-                          prefix: str = "mu_hat_") -> list[EstimateSet]:
+def estimates_from_result(
+    result: np.ndarray, label: str = "estimate", prefix: str = "mu_hat_"
+) -> list[EstimateSet]:
     """The estimate set recorded in a co-simulation result (columns ``mu_hat_fl`` ...), if any."""
     names = result.dtype.names
-    columns = {w: next((n for n in names if n == prefix + w or n.endswith("." + prefix + w)), None)
-               for w in WHEELS}
+    columns = {
+        w: next((n for n in names if n == prefix + w or n.endswith("." + prefix + w)), None) for w in WHEELS
+    }
     if not all(columns.values()):
         return []
     return [EstimateSet(label, result["time"], {w: result[c] for w, c in columns.items()})]
@@ -62,8 +64,13 @@ def plot_run(
     speed = axes[0]
     speed.plot(t, result["vx"] * KMH_PER_MS, color="black", lw=1.5, label="$V_x$")
     for w in WHEELS:
-        speed.plot(t, result[f"omega_{w}"] * wheel_radius * KMH_PER_MS, color=WHEEL_COLOURS[w], lw=0.8,
-                   label=rf"$\omega_{{{w.upper()}}} R$")
+        speed.plot(
+            t,
+            result[f"omega_{w}"] * wheel_radius * KMH_PER_MS,
+            color=WHEEL_COLOURS[w],
+            lw=0.8,
+            label=rf"$\omega_{{{w.upper()}}} R$",
+        )
     speed.set_ylabel("speed [km/h]")
     speed.legend(loc="best", ncol=5, fontsize="small")
 
@@ -76,11 +83,22 @@ def plot_run(
     sets: Sequence[EstimateSet | None] = estimate_sets or [None]
     for ax, estimates in zip(axes[2:], sets, strict=True):
         for w in WHEELS:
-            ax.plot(t, result[f"mu_{w}"], color=WHEEL_COLOURS[w], lw=1.0, ls="--",
-                    label=rf"$\mu_{{{w.upper()}}}$ true")
+            ax.plot(
+                t,
+                result[f"mu_{w}"],
+                color=WHEEL_COLOURS[w],
+                lw=1.0,
+                ls="--",
+                label=rf"$\mu_{{{w.upper()}}}$ true",
+            )
             if estimates is not None:
-                ax.plot(estimates.time, estimates.mu_hat[w], color=WHEEL_COLOURS[w], lw=0.9,
-                        label=rf"$\hat\mu_{{{w.upper()}}}$")
+                ax.plot(
+                    estimates.time,
+                    estimates.mu_hat[w],
+                    color=WHEEL_COLOURS[w],
+                    lw=0.9,
+                    label=rf"$\hat\mu_{{{w.upper()}}}$",
+                )
         ax.set_ylabel(r"$\mu$ [1]")
         ax.set_ylim(0.0, 1.1)
         label = estimates.label if estimates is not None else "road friction"

@@ -57,8 +57,9 @@ def summarise(result: np.ndarray, brake_start: float | None) -> RunSummary:
     distance = float(result["x"][i1] - result["x"][i0]) if stopped.size else None
     deceleration = v_brake / stop_time if stop_time else None
     fast = speed[braking] > SLIP_MIN_SPEED
-    peak_slip = {w: float(result[f"slip_{w}"][braking][fast].max()) if fast.any() else float("nan")
-                 for w in WHEELS}
+    peak_slip = {
+        w: float(result[f"slip_{w}"][braking][fast].max()) if fast.any() else float("nan") for w in WHEELS
+    }
     abs_share = float(np.mean(result["abs_active"][braking])) if "abs_active" in result.dtype.names else None
     estimates = {}
     for w in WHEELS:
@@ -77,8 +78,9 @@ def summarise(result: np.ndarray, brake_start: float | None) -> RunSummary:
         if np.ptp(truth) > 0 and np.ptp(est) > 0:  # a constant series has no correlation
             correlation = float(np.corrcoef(truth, est)[0, 1])
         estimates[w] = EstimateStats(float(np.mean(est)), float(np.mean(np.abs(est - truth))), correlation)
-    return RunSummary(brake_start, v_brake, stop_time, distance, deceleration, peak_slip, abs_share,
-                      estimates)
+    return RunSummary(
+        brake_start, v_brake, stop_time, distance, deceleration, peak_slip, abs_share, estimates
+    )
 
 
 def format_summary(summary: RunSummary) -> str:

@@ -136,12 +136,19 @@ def test_vehicle_alone_matches_fmpy_simulate(vehicle_fmu):
     # step sizes differ from the exact step in the last bit; the FMU rounds the step to whole ns).
     scenario = get_scenario("split_25")
     ours = simulate_scenario(scenario, vehicle_fmu)
-    theirs = fmpy.simulate_fmu(str(vehicle_fmu), start_values=dict(scenario.parameters),
-                               input=scenario.input_array(), output_interval=1e-3, stop_time=scenario.duration)
+    theirs = fmpy.simulate_fmu(
+        str(vehicle_fmu),
+        start_values=dict(scenario.parameters),
+        input=scenario.input_array(),
+        output_interval=1e-3,
+        stop_time=scenario.duration,
+    )
     assert len(ours) == len(theirs)
     np.testing.assert_allclose(ours["time"], theirs["time"], atol=1e-12)
     for name in ("vx", "omega_fl", "omega_rr", "p_fl", "p_rr", "yaw_rate", "x", "y", "abs_active"):
-        np.testing.assert_allclose(ours[name].astype(float), theirs[name].astype(float), atol=1e-9, err_msg=name)
+        np.testing.assert_allclose(
+            ours[name].astype(float), theirs[name].astype(float), atol=1e-9, err_msg=name
+        )
 
 
 def test_downstream_inputs_connect_by_name(vehicle_fmu, probe_fmu, caplog):
@@ -167,8 +174,10 @@ def test_unconnected_inputs_are_reported(vehicle_fmu, probe_fmu):
         cosim.run(0.01, scenario.signals, {"VehicleDynamics": scenario.parameters})
         assert cosim.unconnected_inputs == {"Probe": ["spare"]}
         cosim.run(0.01)  # without driver signals the vehicle's own inputs are unconnected too
-        assert cosim.unconnected_inputs == {"VehicleDynamics": ["p_demand", "throttle", "steer"],
-                                            "Probe": ["spare"]}
+        assert cosim.unconnected_inputs == {
+            "VehicleDynamics": ["p_demand", "throttle", "steer"],
+            "Probe": ["spare"],
+        }
 
 
 def test_external_inputs_drive_a_single_fmu(fmu_dir):

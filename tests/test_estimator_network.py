@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 from roadmu.estimator.features import FEATURE_NAMES
-from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, save_weights, weights_path
+from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, save_weights
 
 GRAVITY = 9.80665
 

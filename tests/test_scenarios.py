@@ -48,8 +48,13 @@ def interface():
 
 def minimal(**scenario) -> dict:
     entry = {
-        "name": "probe", "description": "d", "paper": "Fig. 0", "kind": "normal", "duration": 5.0,
-        "speed_kmh": 36.0, "road": {"surface": "asphalt"},
+        "name": "probe",
+        "description": "d",
+        "paper": "Fig. 0",
+        "kind": "normal",
+        "duration": 5.0,
+        "speed_kmh": 36.0,
+        "road": {"surface": "asphalt"},
         "signals": {"p_demand": [[0.0, 0.0], [1.0, 0.0], [2.0, 50.0]]},
     }
     entry.update(scenario)
@@ -75,8 +80,9 @@ def test_every_scenario_is_well_formed(catalogue):
     for scenario in catalogue.values():
         assert scenario.kind in KINDS
         assert set(scenario.signals) == {"p_demand", "throttle", "steer"}
-        assert scenario.brake_start is not None and 0.5 <= scenario.brake_start <= 1.5, \
+        assert scenario.brake_start is not None and 0.5 <= scenario.brake_start <= 1.5, (
             f"{scenario.name}: cruise briefly before braking"
+        )
         assert scenario.parameters["noise_vx"] > 0 and scenario.parameters["noise_omega"] > 0
         seeds.add(scenario.parameters["noise_seed"])
     assert len(seeds) == len(catalogue), "each scenario has its own fixed noise seed"
@@ -157,8 +163,14 @@ def test_duplicate_names_are_refused(interface):
 
 
 def test_road_forms(interface):
-    split_jump = minimal(road={"left": "asphalt", "right": 0.5, "left_after": "ice", "right_after": "ice",
-                               "x_jump": 12.0})
+    split_jump = minimal(
+        road={"left": "asphalt", "right": 0.5, "left_after": "ice", "right_after": "ice", "x_jump": 12.0}
+    )
     p = parse_catalogue(split_jump, interface)["probe"].parameters
-    assert (p["mu_left"], p["mu_right"], p["mu_left_after"], p["mu_right_after"], p["x_jump"]) == \
-        (0.9, 0.5, 0.1, 0.1, 12.0)
+    assert (p["mu_left"], p["mu_right"], p["mu_left_after"], p["mu_right_after"], p["x_jump"]) == (
+        0.9,
+        0.5,
+        0.1,
+        0.1,
+        12.0,
+    )

@@ -22,7 +22,9 @@ def roadmu(*args: str, cwd: Path = REPO_ROOT) -> subprocess.CompletedProcess:
 
 def test_simulate_writes_csv_png_and_summary(vehicle_fmu, tmp_path):
     out = tmp_path / "tmp"
-    result = roadmu("simulate", "asphalt_80", "--out", str(out), "--vehicle", str(vehicle_fmu), "--no-estimator")
+    result = roadmu(
+        "simulate", "asphalt_80", "--out", str(out), "--vehicle", str(vehicle_fmu), "--no-estimator"
+    )
     assert result.returncode == 0, result.stderr
     csv, png = out / "asphalt_80.csv", out / "asphalt_80.png"
     header = csv.read_text().splitlines()[0].split(",")
@@ -30,8 +32,14 @@ def test_simulate_writes_csv_png_and_summary(vehicle_fmu, tmp_path):
     assert {"p_demand", "vx", "omega_fl", "p_rr", "mu_fl", "slip_rr", "vx_true", "abs_active"} <= set(header)
     assert len(csv.read_text().splitlines()) == 1 + 7501  # header + 0..7.5 s at 1 ms
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    for words in ("braking start", "stopping time", "stopping distance", "mean deceleration", "peak slip",
-                  "ABS active"):
+    for words in (
+        "braking start",
+        "stopping time",
+        "stopping distance",
+        "mean deceleration",
+        "peak slip",
+        "ABS active",
+    ):
         assert words in result.stdout
 
 
@@ -44,7 +52,9 @@ def test_unknown_scenario_exits_2_listing_the_known_ones():
 
 
 def test_missing_fmu_says_to_build(tmp_path):
-    result = roadmu("simulate", "asphalt_80", "--vehicle", str(tmp_path / "absent.fmu"), "--out", str(tmp_path))
+    result = roadmu(
+        "simulate", "asphalt_80", "--vehicle", str(tmp_path / "absent.fmu"), "--out", str(tmp_path)
+    )
     assert result.returncode == 1
     assert "python build.py" in result.stderr
 
@@ -60,8 +70,16 @@ def test_simulate_with_the_estimator(fmu_dir, vehicle_fmu, tmp_path):
     estimator = fmu_dir / "FrictionEstimator.fmu"
     if not estimator.exists():
         pytest.skip("build.py does not build FrictionEstimator.fmu yet")
-    result = roadmu("simulate", "asphalt_50", "--out", str(tmp_path), "--vehicle", str(vehicle_fmu),
-                    "--estimator", str(estimator))
+    result = roadmu(
+        "simulate",
+        "asphalt_50",
+        "--out",
+        str(tmp_path),
+        "--vehicle",
+        str(vehicle_fmu),
+        "--estimator",
+        str(estimator),
+    )
     assert result.returncode == 0, result.stderr
     header = (tmp_path / "asphalt_50.csv").read_text().splitlines()[0].split(",")
     assert any(name.endswith("mu_hat_fl") for name in header)

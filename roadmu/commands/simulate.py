@@ -16,20 +16,31 @@ DEFAULT_WHEEL_RADIUS = 0.334  # m, the vehicle FMU's default
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("simulate", help="co-simulate a scenario of the catalogue",
-                                   description=__doc__)
+    parser = subparsers.add_parser(
+        "simulate", help="co-simulate a scenario of the catalogue", description=__doc__
+    )
     parser.add_argument("scenario", nargs="?", help="scenario name (see --list)")
     parser.add_argument("--list", action="store_true", help="list the scenario catalogue and exit")
     parser.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: %(default)s)")
-    parser.add_argument("--step", type=float, default=1e-3,
-                        help="communication step [s] (default: %(default)s)")
-    parser.add_argument("--decimation", type=int, default=1,
-                        help="record every n-th communication point (default: %(default)s)")
-    parser.add_argument("--vehicle", type=Path, default=paths.VEHICLE_FMU,
-                        help="vehicle FMU (default: %(default)s)")
+    parser.add_argument(
+        "--step", type=float, default=1e-3, help="communication step [s] (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--decimation",
+        type=int,
+        default=1,
+        help="record every n-th communication point (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--vehicle", type=Path, default=paths.VEHICLE_FMU, help="vehicle FMU (default: %(default)s)"
+    )
     estimator = parser.add_mutually_exclusive_group()
-    estimator.add_argument("--estimator", type=Path, default=None,
-                           help=f"friction-estimator FMU (default: {paths.ESTIMATOR_FMU} if built)")
+    estimator.add_argument(
+        "--estimator",
+        type=Path,
+        default=None,
+        help=f"friction-estimator FMU (default: {paths.ESTIMATOR_FMU} if built)",
+    )
     estimator.add_argument("--no-estimator", action="store_true", help="run the vehicle FMU alone")
     parser.set_defaults(func=run)
 
@@ -55,8 +66,10 @@ def run(args: argparse.Namespace) -> int:
         print(list_scenarios())
         return 0
     if not args.scenario:
-        print("roadmu simulate: error: give a scenario name; known scenarios:\n" + list_scenarios(),
-              file=sys.stderr)
+        print(
+            "roadmu simulate: error: give a scenario name; known scenarios:\n" + list_scenarios(),
+            file=sys.stderr,
+        )
         return 2
     try:
         scenario = get_scenario(args.scenario)
@@ -66,8 +79,10 @@ def run(args: argparse.Namespace) -> int:
     estimator = _estimator_path(args)
     for fmu in (args.vehicle, estimator):
         if fmu is not None and not Path(fmu).exists():
-            print(f"roadmu simulate: error: {fmu} not found; build the FMUs first with `python build.py`",
-                  file=sys.stderr)
+            print(
+                f"roadmu simulate: error: {fmu} not found; build the FMUs first with `python build.py`",
+                file=sys.stderr,
+            )
             return 1
 
     components = [Component(args.vehicle, name="VehicleDynamics")]
@@ -83,14 +98,19 @@ def run(args: argparse.Namespace) -> int:
 
     csv_path = write_csv(result, args.out / f"{scenario.name}.csv")
     radius = float(scenario.parameters.get("wheel_radius", DEFAULT_WHEEL_RADIUS))
-    png_path = save_run_plot(result, args.out / f"{scenario.name}.png",
-                             estimates_from_result(result, label=Path(estimator).stem if estimator else ""),
-                             title=f"{scenario.name} ({scenario.paper}): {scenario.road}, {scenario.speed_kmh:g} km/h",
-                             wheel_radius=radius)
+    png_path = save_run_plot(
+        result,
+        args.out / f"{scenario.name}.png",
+        estimates_from_result(result, label=Path(estimator).stem if estimator else ""),
+        title=f"{scenario.name} ({scenario.paper}): {scenario.road}, {scenario.speed_kmh:g} km/h",
+        wheel_radius=radius,
+    )
 
     print(f"{scenario.name}: {scenario.description}")
-    print(f"road {scenario.road}; {scenario.duration:g} s at {args.step * 1e3:g} ms steps"
-          f"; estimator: {estimator if estimator else 'none'}")
+    print(
+        f"road {scenario.road}; {scenario.duration:g} s at {args.step * 1e3:g} ms steps"
+        f"; estimator: {estimator if estimator else 'none'}"
+    )
     for name, inputs in unconnected.items():
         print(f"unconnected inputs of {name} (held at their start values): {', '.join(inputs)}")
     print(format_summary(summarise(result, scenario.brake_start)))

@@ -30,8 +30,17 @@ KINDS = ("normal", "cycles", "abs", "jump", "split")
 SIGNALS = ("p_demand", "throttle", "steer")
 ROAD_PARAMETERS = ("mu_left", "mu_right", "mu_left_after", "mu_right_after", "x_jump")
 ROAD_KEYS = ("surface", "left", "right", "after", "left_after", "right_after", "x_jump")
-SCENARIO_KEYS = ("name", "description", "paper", "kind", "duration", "speed_kmh", "road", "parameters",
-                 "signals")
+SCENARIO_KEYS = (
+    "name",
+    "description",
+    "paper",
+    "kind",
+    "duration",
+    "speed_kmh",
+    "road",
+    "parameters",
+    "signals",
+)
 KMH = 1 / 3.6  # m/s per km/h
 
 ParameterValue = float | int | bool
@@ -100,8 +109,9 @@ def _number(value: object, scenario: str, field: str) -> float:
     return float(value)
 
 
-def _parameter_value(value: object, interface: Interface, name: str, scenario: str,
-                     field: str) -> ParameterValue:
+def _parameter_value(
+    value: object, interface: Interface, name: str, scenario: str, field: str
+) -> ParameterValue:
     variable = interface[name]
     if variable.type == "Boolean":
         if not isinstance(value, bool):
@@ -146,7 +156,7 @@ def _mu(value: object, surfaces: Mapping[str, float], scenario: str, field: str)
 def _road(table: object, surfaces: Mapping[str, float], scenario: str) -> tuple[dict[str, float], str]:
     """Road table -> (FMU road parameters, human-readable summary)."""
     if not isinstance(table, dict):
-        raise _fail(scenario, "road", "must be a table such as { surface = \"asphalt\" }")
+        raise _fail(scenario, "road", 'must be a table such as { surface = "asphalt" }')
     for key in table:
         if key not in ROAD_KEYS:
             raise _fail(scenario, f"road.{key}", f"unknown key; known: {', '.join(ROAD_KEYS)}")
@@ -172,15 +182,24 @@ def _road(table: object, surfaces: Mapping[str, float], scenario: str) -> tuple[
     left_after, left_after_label = side("left_after", table.get("after", table.get("left")))
     right_after, right_after_label = side("right_after", table.get("after", table.get("right")))
     x_jump = _number(table["x_jump"], scenario, "road.x_jump")
-    after = (left_after_label if left_after_label == right_after_label
-             else f"left {left_after_label}, right {right_after_label}")
-    parameters = {"mu_left": left, "mu_right": right, "mu_left_after": left_after,
-                  "mu_right_after": right_after, "x_jump": x_jump}
+    after = (
+        left_after_label
+        if left_after_label == right_after_label
+        else f"left {left_after_label}, right {right_after_label}"
+    )
+    parameters = {
+        "mu_left": left,
+        "mu_right": right,
+        "mu_left_after": left_after,
+        "mu_right_after": right_after,
+        "x_jump": x_jump,
+    }
     return parameters, f"{before}, then {after} from x = {x_jump:g} m"
 
 
-def _signal(value: object, interface: Interface, name: str, duration: float,
-            scenario: str) -> PiecewiseLinear:
+def _signal(
+    value: object, interface: Interface, name: str, duration: float, scenario: str
+) -> PiecewiseLinear:
     field = f"signals.{name}"
     if not isinstance(value, list) or not value:
         raise _fail(scenario, field, "must be a non-empty list of [time, value] breakpoints")
@@ -195,18 +214,25 @@ def _signal(value: object, interface: Interface, name: str, duration: float,
         if t < 0.0 or t > duration:
             raise _fail(scenario, where, f"time {t} s is outside the run 0..{duration} s")
         if times and t <= times[-1]:
-            raise _fail(scenario, where,
-                        f"breakpoint times must strictly increase: {t} s after {times[-1]} s")
+            raise _fail(
+                scenario, where, f"breakpoint times must strictly increase: {t} s after {times[-1]} s"
+            )
         if variable.min is not None and v < variable.min or variable.max is not None and v > variable.max:
-            raise _fail(scenario, where,
-                        f"{name} = {v} is outside {variable.min}..{variable.max} {variable.unit}")
+            raise _fail(
+                scenario, where, f"{name} = {v} is outside {variable.min}..{variable.max} {variable.unit}"
+            )
         times.append(t)
         values.append(v)
     return PiecewiseLinear(tuple(times), tuple(values))
 
 
-def _scenario(entry: object, defaults: Mapping[str, ParameterValue], surfaces: Mapping[str, float],
-              interface: Interface, index: int) -> Scenario:
+def _scenario(
+    entry: object,
+    defaults: Mapping[str, ParameterValue],
+    surfaces: Mapping[str, float],
+    interface: Interface,
+    index: int,
+) -> Scenario:
     if not isinstance(entry, dict) or not isinstance(entry.get("name"), str) or not entry["name"]:
         raise CatalogueError(f"scenario #{index}: needs a name")
     name = entry["name"]
@@ -240,10 +266,12 @@ def _scenario(entry: object, defaults: Mapping[str, ParameterValue], surfaces: M
     inputs = [v.name for v in interface.by_causality("input")]
     for key in signal_table:
         if key not in inputs:
-            raise _fail(name, f"signals.{key}",
-                        f"{interface.name} has no input {key!r}; inputs: {', '.join(inputs)}")
+            raise _fail(
+                name, f"signals.{key}", f"{interface.name} has no input {key!r}; inputs: {', '.join(inputs)}"
+            )
     signals = {
-        key: _signal(signal_table[key], interface, key, duration, name) if key in signal_table
+        key: _signal(signal_table[key], interface, key, duration, name)
+        if key in signal_table
         else PiecewiseLinear.constant(interface[key].start or 0.0)
         for key in inputs
     }
@@ -271,8 +299,9 @@ def parse_catalogue(data: Mapping, interface: Interface) -> dict[str, Scenario]:
     defaults_table = data.get("defaults", {})
     if set(defaults_table) - {"parameters"}:
         raise CatalogueError("catalogue: [defaults] holds only a parameters table")
-    defaults = _parameters(defaults_table.get("parameters", {}), interface, "(defaults)",
-                           "defaults.parameters")
+    defaults = _parameters(
+        defaults_table.get("parameters", {}), interface, "(defaults)", "defaults.parameters"
+    )
     scenarios: dict[str, Scenario] = {}
     for index, entry in enumerate(data.get("scenario", [])):
         scenario = _scenario(entry, defaults, surfaces, interface, index)
@@ -284,8 +313,9 @@ def parse_catalogue(data: Mapping, interface: Interface) -> dict[str, Scenario]:
     return scenarios
 
 
-def load_catalogue(path: str | Path = CATALOGUE_PATH,
-                   interface_path: str | Path = VEHICLE_INTERFACE_PATH) -> dict[str, Scenario]:
+def load_catalogue(
+    path: str | Path = CATALOGUE_PATH, interface_path: str | Path = VEHICLE_INTERFACE_PATH
+) -> dict[str, Scenario]:
     """Read and check a catalogue file; name -> Scenario in file order."""
     path = Path(path)
     with path.open("rb") as stream:
