@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from conftest import run_fresh
 from estimator_traces import braking
+
 from roadmu.estimator import inputs
 from roadmu.estimator.estimator import FrictionEstimator
 

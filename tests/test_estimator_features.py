@@ -8,6 +8,7 @@ import time
 import numpy as np
 import pytest
 from estimator_traces import RADIUS, braking, cycles
+
 from roadmu.estimator.estimator import FrictionEstimator
 from roadmu.estimator.features import (
     FEATURE_NAMES,

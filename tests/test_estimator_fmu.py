@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from conftest import run_fresh
 from estimator_traces import braking
-from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 
+from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 from roadmu.fmi.interface import load_interface
 from roadmu.fmi.python_fmu import FMU_SRC, build_python_fmu
 

@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+
 from roadmu.estimator.features import FEATURE_NAMES
 from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, save_weights
 

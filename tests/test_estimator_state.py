@@ -7,6 +7,7 @@ import json
 import numpy as np
 from conftest import run_fresh
 from estimator_traces import braking
+
 from roadmu.estimator.estimator import FrictionEstimator
 
 

@@ -15,9 +15,9 @@ from estimator_traces import braking
 from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2ValueReference
 from fmpy.validation import validate_fmu
 from native_helpers import INPUT_NAMES, TOLERANCE, WHEELS
+
 from roadmu.estimator import inputs
 from roadmu.estimator.estimator import FrictionEstimator
-
 from roadmu.fmi import fmi_logging
 from roadmu.fmi.c_weights import weights_header
 from roadmu.fmi.native_estimator import build_native_estimator

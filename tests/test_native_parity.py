@@ -11,9 +11,9 @@ import pytest
 from conftest import run_fresh
 from estimator_traces import braking, cycles
 from native_helpers import TOLERANCE, vehicle_trace
+
 from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, save_weights, weights_path
-
 from roadmu.fmi.native_estimator import build_native_estimator
 from roadmu.paths import REPO_ROOT
 from roadmu.replay import run_fmu

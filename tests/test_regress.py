@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import REPO_ROOT
-from roadmu.estimator.network import save_weights
 
+from roadmu.estimator.network import save_weights
 from roadmu.fmi.python_fmu import build_python_fmu
 from roadmu.regression import (
     REFERENCE_DIR,

@@ -6,13 +6,13 @@ import logging
 
 import numpy as np
 import pytest
+from training_support import SMALL_GRID, write_grid
+
+from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator import features as feature_code
 from roadmu.estimator.features import compute_features
 from roadmu.training import dataset as datasets
 from roadmu.training.grid import load_grid
-from training_support import SMALL_GRID, write_grid
-
-from roadmu.cosim import Component, CoSimulation
 
 
 @pytest.fixture(scope="module")

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from roadmu.training.grid import GridError, load_grid
 from training_support import SMALL_GRID, write_grid
 
 from roadmu.scenarios import scenario_names
+from roadmu.training.grid import GridError, load_grid
 
 
 def test_the_shipped_grid_spans_surfaces_speeds_profiles_and_masses():

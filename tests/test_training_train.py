@@ -10,13 +10,14 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
+from training_support import write_grid  # noqa: E402
+
 from roadmu.estimator.network import Network  # noqa: E402
 from roadmu.training import dataset as datasets  # noqa: E402
 from roadmu.training.config import TrainConfig  # noqa: E402
 from roadmu.training.export import export  # noqa: E402
 from roadmu.training.grid import load_grid  # noqa: E402
 from roadmu.training.train import class_targets, train_network, validation_table  # noqa: E402
-from training_support import write_grid  # noqa: E402
 
 EPOCHS = 20
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from roadmu.estimator.features import FEATURE_NAMES
 
 CONFIG_PATH = Path(__file__).with_name("config.toml")

@@ -24,13 +24,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from roadmu.estimator import features as feature_code
-from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
-from roadmu.training.grid import GRID_PATH, Grid, load_grid
 from tqdm import tqdm
 
 from roadmu.cosim import Component, CoSimulation
+from roadmu.estimator import features as feature_code
+from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
 from roadmu.paths import REPO_ROOT, VEHICLE_FMU
+from roadmu.training.grid import GRID_PATH, Grid, load_grid
 
 log = logging.getLogger(__name__)
 

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import torch
+
 from roadmu.estimator.features import FEATURE_NAMES, FEATURE_UNITS
 from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, save_weights
 from roadmu.training.config import TrainConfig

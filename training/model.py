@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import torch
+from torch import nn
+
 from roadmu.estimator.features import FEATURE_NAMES
 from roadmu.estimator.network import HIDDEN
-from torch import nn
 
 
 class FrictionNetwork(nn.Module):

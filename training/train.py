@@ -13,13 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from tqdm import tqdm
+
 from roadmu.estimator.network import Network
+from roadmu.metrics import ASPHALT_MIN, ICE_MAX, SNOW_MAX, Score
 from roadmu.training.config import TrainConfig
 from roadmu.training.dataset import Dataset
 from roadmu.training.model import FrictionNetwork
-from tqdm import tqdm
-
-from roadmu.metrics import ASPHALT_MIN, ICE_MAX, SNOW_MAX, Score
 
 CLASS_REFERENCE = {"ice": 0.1, "snow": 0.35, "asphalt": 0.9}  # the paper's reference values
 
