@@ -162,4 +162,7 @@ class BatchError(RuntimeError):
 
 
 if __name__ == "__main__":
+    from roadmu.fmi import pythonfmu_exit
+
     _worker(json.loads(sys.argv[1]), Path(sys.argv[2]))
+    pythonfmu_exit.finish(0)

@@ -31,8 +31,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from roadmu.fmi import pythonfmu_exit
+
     args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    return pythonfmu_exit.finish(int(args.func(args) or 0))
 
 
 if __name__ == "__main__":

@@ -39,7 +39,7 @@ from fmpy.fmi2 import (
     fmi2ValueReference,
 )
 
-from roadmu.fmi import fmi_logging
+from roadmu.fmi import fmi_logging, pythonfmu_exit
 from roadmu.fmi.fmi_logging import FmuMessage
 from roadmu.scenarios.catalogue import Scenario
 from roadmu.scenarios.signals import PiecewiseLinear, time_grid
@@ -83,10 +83,8 @@ class _Group:
 class _Slave:
     """One extracted and loaded FMU; instantiated afresh for every run."""
 
-    def __init__(self, component: Component, callbacks: fmi2CallbackFunctions):
+    def __init__(self, component: Component, callbacks: fmi2CallbackFunctions, unzipdir: str):
         self.path = Path(component.path)
-        if not self.path.exists():
-            raise FileNotFoundError(f"FMU not found: {self.path}")
         md = read_model_description(str(self.path))
         if md.coSimulation is None:
             raise ValueError(f"{self.path.name} is not a Co-Simulation FMU")
@@ -95,7 +93,7 @@ class _Slave:
         self.variables = {v.name: v for v in md.modelVariables}
         self.outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _TYPES]
         self.inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in _TYPES]
-        self.unzipdir = extract(str(self.path))
+        self.unzipdir = unzipdir
         self.fmu = FMU2Slave(
             guid=md.guid,
             unzipDirectory=self.unzipdir,
@@ -192,7 +190,6 @@ class _Slave:
     def close(self) -> None:
         self.free_instance()
         self.fmu.freeLibrary()
-        shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
 class CoSimulation:
@@ -215,10 +212,19 @@ class CoSimulation:
         fmi_logging.add_listener(self.messages)
         self._callbacks = fmi_logging.callbacks()
         self.slaves: list[_Slave] = []
+        # One extraction (so one loaded library) per FMU file, however many instances use it: FMI's
+        # model of several instances, and pythonfmu's embedded modules then keep one valid home.
+        self._extracted: dict[Path, str] = {}
         try:
             for fmu in fmus:
                 component = fmu if isinstance(fmu, Component) else Component(Path(fmu))
-                self.slaves.append(_Slave(component, self._callbacks))
+                path = Path(component.path).resolve()
+                if not path.exists():
+                    raise FileNotFoundError(f"FMU not found: {component.path}")
+                if path not in self._extracted:
+                    self._extracted[path] = extract(str(path))
+                    pythonfmu_exit.note_loaded(self._extracted[path])
+                self.slaves.append(_Slave(component, self._callbacks, self._extracted[path]))
         except Exception:
             self.close()
             raise
@@ -238,6 +244,9 @@ class CoSimulation:
         for slave in self.slaves:
             slave.close()
         self.slaves = []
+        for unzipdir in self._extracted.values():
+            shutil.rmtree(unzipdir, ignore_errors=True)
+        self._extracted = {}
         fmi_logging.remove_listener(self.messages)
 
     def _layout(self, external: Sequence[str]) -> tuple[list[str], list[int], list[str]]:

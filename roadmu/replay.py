@@ -19,7 +19,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.util import read_csv, write_csv
 
 from roadmu import scoring
-from roadmu.fmi import fmi_logging
+from roadmu.fmi import fmi_logging, pythonfmu_exit
 from roadmu.metrics import in_band
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -76,6 +76,7 @@ def run_fmu(
     inputs = [v.name for v in description.modelVariables if v.causality == "input"]
     outputs = [v for v in description.modelVariables if v.causality == "output"]
     unzipped = fmpy.extract(fmu)
+    pythonfmu_exit.note_loaded(unzipped)
     slave = FMU2Slave(
         guid=description.guid,
         unzipDirectory=unzipped,

@@ -37,10 +37,12 @@ def vehicle_fmu(fmu_dir: Path) -> Path:
 def run_fresh(code: str, timeout: float = 300) -> dict:
     """Run ``code`` in a new Python process and return the JSON it prints on its last line.
 
-    The code must end by printing one JSON document (``print(json.dumps(...))``).
+    The code must end by printing one JSON document (``print(json.dumps(...))``). The process then
+    ends through roadmu.fmi.pythonfmu_exit (pythonfmu 0.7.0 can crash in its exit-time finaliser).
     """
+    code = textwrap.dedent(code) + "\nimport sys, os\nsys.stdout.flush()\nsys.stderr.flush()\nos._exit(0)\n"
     result = subprocess.run(
-        [sys.executable, "-c", textwrap.dedent(code)],
+        [sys.executable, "-c", code],
         capture_output=True,
         text=True,
         cwd=REPO_ROOT,

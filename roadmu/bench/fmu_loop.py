@@ -25,7 +25,7 @@ import numpy as np
 from fmpy.fmi2 import FMU2Slave, fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
 
 from roadmu.bench.trace import INPUT_NAMES
-from roadmu.fmi import fmi_logging
+from roadmu.fmi import fmi_logging, pythonfmu_exit
 
 KINDS = ("Real", "Integer", "Boolean")
 _CTYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
@@ -54,6 +54,7 @@ class TimedFmu:
             self.outputs.append((f"fmi2Get{kind}", _refs(vrs), len(vrs), (_CTYPES[kind] * len(vrs))()))
         self.name = md.modelName
         self.unzipdir = fmpy.extract(str(path))
+        pythonfmu_exit.note_loaded(self.unzipdir)
         self.slave = FMU2Slave(
             guid=md.guid,
             unzipDirectory=self.unzipdir,
