@@ -72,15 +72,18 @@ int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHE
                    const double pressure[N_WHEELS], double mass, CheckedSample *sample, EstimatorEvent *event)
 {
     FeatureState *fs = &est->features;
-    const long long before = fs->sample_index;
     /* process_sample: time rounded to whole nanoseconds (round half to even, as Python's round). */
     const double t_ns = nearbyint(t * 1e9) / 1e9;
-    int pushed, i;
+    int i;
 
+    *event = EVENT_NONE;
+    if (!features_due(fs, &est->feature_params, t_ns)) { /* between two points of the sample grid */
+        features_skip(fs);
+        return est->fault_code;
+    }
     guard_check(&est->guard, &est->limits, t_ns, vx, omega, pressure, mass, sample);
     features_update(fs, &est->feature_params, t_ns, sample->vx, sample->omega, sample->pressure, sample->mass,
                     sample->wheel_ok);
-    pushed = fs->sample_index != before;
     if (fs->any_updated) {
         const NetworkWeights *net = network_for_input_set(est->params.input_set);
         for (i = 0; i < N_WHEELS; i++) {
@@ -91,13 +94,9 @@ int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHE
             est->road_class[i] = est->estimated[i] ? road_class_of(est->mu_hat[i]) : ROAD_CLASS_UNKNOWN;
         }
     }
-    /* Validity changes only with a new sample or a fault (present or just cleared). */
-    if (pushed || sample->fault_code || est->fault_code) {
-        for (i = 0; i < N_WHEELS; i++)
-            est->valid[i] = fs->braking && fs->published[i] && sample->wheel_ok[i] &&
-                            fs->clean[i] >= est->params.buffer_length;
-    }
-    *event = EVENT_NONE;
+    for (i = 0; i < N_WHEELS; i++)
+        est->valid[i] = fs->braking && fs->published[i] && sample->wheel_ok[i] &&
+                        fs->clean[i] >= est->params.buffer_length;
     if (sample->fault_code != est->fault_code) {
         *event = sample->fault_code ? EVENT_FAULT : EVENT_CLEARED;
         est->fault_code = sample->fault_code;

@@ -82,6 +82,21 @@ static void track_braking(FeatureState *s, const FeatureParams *params, double t
     }
 }
 
+int features_due(const FeatureState *s, const FeatureParams *params, double t)
+{
+    if (isnan(s->t0)) return 1;
+    return floor((t - s->t0) / params->sample_time + GRID_TOLERANCE) > (double)s->sample_index;
+}
+
+void features_skip(FeatureState *s)
+{
+    int i;
+    if (s->any_updated) {
+        for (i = 0; i < N_WHEELS; i++) s->updated[i] = 0;
+        s->any_updated = 0;
+    }
+}
+
 int features_update(FeatureState *s, const FeatureParams *params, double t, double vx,
                     const double omega[N_WHEELS], const double pressure[N_WHEELS], double mass,
                     const int wheel_ok[N_WHEELS])

@@ -44,6 +44,11 @@ void features_reset(FeatureState *state);
 
 /* Feed one sanitised sample at time t [s]; return 1 if it entered the buffers (a grid point).
  * vx [m/s], omega [rad/s], pressure [bar], mass [kg]; wheel_ok marks the usable wheels. */
+/* features.py FeatureExtractor.due / skip: does a sample at t enter the buffers; a call between grid
+ * points refreshes nothing. */
+int features_due(const FeatureState *state, const FeatureParams *params, double t);
+void features_skip(FeatureState *state);
+
 int features_update(FeatureState *state, const FeatureParams *params, double t, double vx,
                     const double omega[N_WHEELS], const double pressure[N_WHEELS], double mass,
                     const int wheel_ok[N_WHEELS]);

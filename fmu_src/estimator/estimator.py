@@ -103,25 +103,21 @@ class FrictionEstimator:
         vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg], wheels in the order fl, fr, rl, rr.
         """
         extractor = self.extractor
-        pushed = extractor.sample_index
         sample = process_sample(self.guard, extractor, t, vx, omega, pressure, mass)
-        pushed = extractor.sample_index != pushed
+        if sample is None:  # between two points of the sample grid: nothing to do
+            return self.fault_code
         if extractor.any_updated:
             refreshed = extractor.updated
             mu = self.network(extractor.features[:, : self.params.input_set])
             self.mu_hat = np.where(refreshed, mu, self.mu_hat)
             self.estimated = self.estimated | refreshed
             self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
-        # Validity changes only with a new sample or a fault (present or just cleared).
-        if pushed or sample.fault_code or self.fault_code:
-            if extractor.braking:
-                n = extractor.params.buffer_length
-                usable = [
-                    ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)
-                ]
-                self.valid = extractor.published & np.array(usable)
-            else:
-                self.valid = np.zeros(4, dtype=bool)
+        if extractor.braking:
+            n = extractor.params.buffer_length
+            usable = [ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)]
+            self.valid = extractor.published & np.array(usable)
+        else:
+            self.valid = np.zeros(4, dtype=bool)
         if sample.fault_code != self.fault_code:
             self._report(t, sample.fault_code, sample.problems)
         return sample.fault_code

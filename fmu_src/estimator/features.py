@@ -128,6 +128,18 @@ class FeatureExtractor:
     def set_state(self, data: dict) -> None:
         restore(self, self.STATE_FIELDS, data)
 
+    def due(self, t: float) -> bool:
+        """True if a sample at ``t`` [s] enters the buffers: the first call, or a new grid point."""
+        if self.t0 != self.t0:  # NaN: first call
+            return True
+        return math.floor((t - self.t0) / self.params.sample_time + _GRID_TOLERANCE) > self.sample_index
+
+    def skip(self) -> None:
+        """A call between grid points: nothing enters the buffers and nothing is refreshed."""
+        if self.any_updated:
+            self.updated = np.zeros(4, dtype=bool)
+            self.any_updated = False
+
     def update(self, t: float, vx: float, omega, pressure, mass: float, wheel_ok) -> bool:
         """Feed one sanitised sample at time ``t`` [s]; return True if it entered the buffers.
 
@@ -207,14 +219,19 @@ class FeatureExtractor:
 
 def process_sample(
     guard: InputGuard, extractor: FeatureExtractor, t: float, vx: float, omega, pressure, mass: float
-) -> CheckedSample:
+) -> CheckedSample | None:
     """One step of the front end: check the raw sample, then feed the sanitised one to eq. 1-4.
 
     The estimator and :func:`compute_features` both call this, so training and the FMU see the
     same features. ``t`` is rounded to whole nanoseconds first, so importers that count time
     differently (fmpy adds floats, libcosim counts integer nanoseconds) give bit-identical results.
+    Inputs are only read on the sample grid (like an ECU task with period ``sample_time``): between
+    grid points nothing is checked or buffered and None is returned.
     """
     t = round(t * 1e9) / 1e9
+    if not extractor.due(t):
+        extractor.skip()
+        return None
     sample = guard.check(t, vx, omega, pressure, mass)
     extractor.update(t, sample.vx, sample.omega, sample.pressure, sample.mass, sample.wheel_ok)
     return sample
@@ -264,7 +281,7 @@ def compute_features(
         features[k] = extractor.features
         updated[k] = extractor.updated
         braking[k] = extractor.braking
-        fault_code[k] = sample.fault_code
+        fault_code[k] = sample.fault_code if sample is not None else fault_code[k - 1] if k else 0
     return FeatureTrace(time, features, updated, braking, fault_code)
 
 
