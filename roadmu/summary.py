@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from roadmu import metrics
+
 WHEELS = ("fl", "fr", "rl", "rr")
 STOPPED_SPEED = 0.05  # m/s: below this the car counts as stopped
 SLIP_MIN_SPEED = 2.0  # m/s: peak slip is taken above this speed (at a crawl any slip ratio means little)
@@ -74,10 +76,9 @@ def summarise(result: np.ndarray, brake_start: float | None) -> RunSummary:
             if not mask.any():
                 continue
             truth, est = truth[mask], est[mask]
-        correlation = None
-        if np.ptp(truth) > 0 and np.ptp(est) > 0:  # a constant series has no correlation
-            correlation = float(np.corrcoef(truth, est)[0, 1])
-        estimates[w] = EstimateStats(float(np.mean(est)), float(np.mean(np.abs(est - truth))), correlation)
+        estimates[w] = EstimateStats(
+            float(np.mean(est)), float(np.mean(np.abs(est - truth))), metrics.correlation(truth, est)
+        )
     return RunSummary(
         brake_start, v_brake, stop_time, distance, deceleration, peak_slip, abs_share, estimates
     )
