@@ -58,7 +58,7 @@ def test_the_cache_is_used_and_keyed_by_grid_fmu_and_feature_code(small, vehicle
     assert again.key == dataset.key
     np.testing.assert_array_equal(again.features, dataset.features)
     grid = load_grid(grid_path)
-    other_grid = load_grid(write_grid(tmp_path, SMALL_GRID.replace("seed = 11", "seed = 12")))
+    other_grid = load_grid(write_grid(tmp_path, SMALL_GRID.replace("seed = 18", "seed = 19")))
     assert datasets.cache_key(other_grid, vehicle_fmu) != dataset.key
     changed = tmp_path / "features.py"
     changed.write_text(open(feature_code.__file__).read() + "\n# changed\n")
@@ -99,3 +99,13 @@ def test_a_corrupted_cache_file_is_detected_and_rebuilt(small, vehicle_fmu, tmp_
 def test_a_missing_vehicle_fmu_is_a_clear_error(tmp_path):
     with pytest.raises(datasets.DatasetError, match="build.py"):
         datasets.get_dataset(write_grid(tmp_path), tmp_path / "missing.fmu", jobs=1, cache_dir=tmp_path)
+
+
+def test_a_cached_dataset_takes_its_split_from_the_grid(small, vehicle_fmu, monkeypatch):
+    grid_path, cache, dataset = small
+    from roadmu.training import grid as grids
+
+    monkeypatch.setattr(grids.Grid, "validation_names", lambda self: {str(dataset.run_names[0])})
+    again = datasets.get_dataset(grid_path, vehicle_fmu, jobs=1, cache_dir=cache, progress=False)
+    assert again.key == dataset.key
+    assert again.validation.tolist() == [True] + [False] * (dataset.run_names.size - 1)

@@ -31,7 +31,7 @@ def test_validation_runs_are_whole_runs_and_reproducible():
     assert held_out <= set(grid.scenarios)
 
 
-def test_a_run_does_not_change_when_the_grid_grows(tmp_path):
+def test_a_run_and_its_side_of_the_split_do_not_change_when_the_grid_grows(tmp_path):
     small = load_grid(write_grid(tmp_path))
     bigger = load_grid(
         write_grid(
@@ -40,6 +40,7 @@ def test_a_run_does_not_change_when_the_grid_grows(tmp_path):
     )
     name = "snow_65kmh_step_hard_m1"
     assert small.scenarios[name] == bigger.scenarios[name]
+    assert small.validation_names() == bigger.validation_names() & set(small.scenarios)
 
 
 def test_an_empty_grid_is_a_clear_error(tmp_path):

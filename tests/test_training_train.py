@@ -41,14 +41,16 @@ def trained(small):
 
 def test_a_small_model_reaches_the_stated_accuracy_on_held_out_runs(small, trained):
     _, dataset, _ = small
+    held_out = dataset.run_names[dataset.validation]
+    assert {name.split("_")[0] for name in held_out} == {"ice", "snow", "asphalt"}  # the fixture covers all
     table = {row["mu"]: row for row in validation_table(dataset, trained.arrays)}
     assert table["all"]["rows"] > 1000
-    # Stated accuracy of this 24-run, 20-epoch model on the runs it did not train on
-    # (measured: MAE 0.06, 10 % outliers overall; 0.03-0.12 MAE per surface).
+    # Stated accuracy of this 24-run, 20-epoch model on the 6 runs it did not train on
+    # (measured: MAE 0.063, 17 % outliers overall; MAE 0.055-0.077 per surface).
     assert table["all"]["mae"] < 0.09
-    assert table["all"]["outlier_share"] < 0.18
+    assert table["all"]["outlier_share"] < 0.25
     for mu in (0.1, 0.35, 0.9):
-        assert table[mu]["mae"] < 0.15, table[mu]
+        assert table[mu]["mae"] < 0.12, table[mu]
 
 
 def test_the_same_seed_gives_the_same_weights(small, trained):

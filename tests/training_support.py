@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 SMALL_GRID = """
-seed = 11
+seed = 18  # its held-out runs: two per surface (a test checks the coverage)
 step = 0.01
 max_duration = 9.0
 brake_start = 0.5

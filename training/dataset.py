@@ -20,7 +20,7 @@ import multiprocessing
 import os
 import tempfile
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -256,11 +256,14 @@ def get_dataset(
     """The dataset of this grid, FMU and feature code: from the cache, or built and cached."""
     if not Path(vehicle_fmu).exists():
         raise DatasetError(f"vehicle FMU not found: {vehicle_fmu} (run `python build.py`)")
-    key = cache_key(load_grid(grid_path), Path(vehicle_fmu))
+    grid = load_grid(grid_path)
+    key = cache_key(grid, Path(vehicle_fmu))
     cached = load_cached(key, cache_dir)
     if cached is not None:
         log.info("dataset %s from the cache (%d rows)", key, cached.features.shape[0])
-        return cached
+        # The split is the grid's decision, not the simulation's: take it from the grid as it is now.
+        held_out = grid.validation_names()
+        return replace(cached, validation=np.array([str(name) in held_out for name in cached.run_names]))
     dataset = build_dataset(grid_path, vehicle_fmu, jobs or os.cpu_count() or 1, progress)
     store(dataset, cache_dir)
     return dataset

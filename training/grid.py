@@ -45,11 +45,17 @@ class Grid:
     source: bytes  # the grid file's bytes (part of the dataset cache key)
 
     def validation_names(self) -> set[str]:
-        """The runs held out for validation: a seeded draw of whole runs, never of samples."""
-        names = sorted(self.scenarios)
-        rng = np.random.default_rng(self.seed)
-        count = int(round(self.validation_share * len(names)))
-        return set(rng.choice(names, size=count, replace=False).tolist()) if count else set()
+        """The runs held out for validation: whole runs, never samples.
+
+        Each run is held out by a seeded draw of its own (from the grid seed and its name), so a run
+        stays on its side of the split when the grid grows, and two grids can be compared on the
+        runs they share.
+        """
+        return {
+            name
+            for name in self.scenarios
+            if _rng(self.seed, "validation " + name).random() < self.validation_share
+        }
 
 
 def _require(table: dict, key: str, where: str):
