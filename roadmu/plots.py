@@ -19,6 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402 (the backend must be chosen first)
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from roadmu.scenarios.catalogue import vehicle_default  # noqa: E402
+
 WHEELS = ("fl", "fr", "rl", "rr")
 WHEEL_COLOURS = {"fl": "tab:blue", "fr": "tab:orange", "rl": "tab:green", "rr": "tab:red"}
 KMH_PER_MS = 3.6
@@ -50,12 +52,13 @@ def plot_run(
     result: np.ndarray,
     estimate_sets: Sequence[EstimateSet] = (),
     title: str | None = None,
-    wheel_radius: float = 0.334,
+    wheel_radius: float | None = None,
 ) -> Figure:
     """A figure of one run: ``result`` is a co-simulation record (time, vx, omega_*, p_*, mu_*).
 
-    ``wheel_radius`` [m] converts wheel speeds to circumferential speeds.
+    ``wheel_radius`` [m] converts wheel speeds to circumferential speeds (default: the vehicle FMU's).
     """
+    radius = float(vehicle_default("wheel_radius")) if wheel_radius is None else wheel_radius
     n_mu = max(1, len(estimate_sets))
     fig, axes = plt.subplots(2 + n_mu, 1, sharex=True, figsize=(8, 2.2 * (2 + n_mu)), squeeze=False)
     axes = axes[:, 0]
@@ -66,7 +69,7 @@ def plot_run(
     for w in WHEELS:
         speed.plot(
             t,
-            result[f"omega_{w}"] * wheel_radius * KMH_PER_MS,
+            result[f"omega_{w}"] * radius * KMH_PER_MS,
             color=WHEEL_COLOURS[w],
             lw=0.8,
             label=rf"$\omega_{{{w.upper()}}} R$",
@@ -120,7 +123,7 @@ def save_run_plot(
     path: str | Path,
     estimate_sets: Sequence[EstimateSet] = (),
     title: str | None = None,
-    wheel_radius: float = 0.334,
+    wheel_radius: float | None = None,
 ) -> Path:
     """Plot one run (see ``plot_run``) into a PNG at ``path`` and close the figure."""
     path = Path(path)

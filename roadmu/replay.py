@@ -9,6 +9,7 @@ after the step are recorded at the next sample time.
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -115,6 +116,8 @@ def run_fmu(
             slave.terminate()
         finally:
             slave.freeInstance()
+            slave.freeLibrary()
+            shutil.rmtree(unzipped, ignore_errors=True)
     dtypes = {"Real": float, "Integer": np.int64, "Boolean": bool}
     dtype = [("time", float)] + [(v.name, dtypes[v.type]) for v in ordered]
     result = np.array(records, dtype=dtype)

@@ -17,14 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from roadmu.fmi.interface import load_interface
 from roadmu.scenarios import Scenario, parse_catalogue
-from roadmu.scenarios.catalogue import VEHICLE_INTERFACE_PATH
+from roadmu.scenarios.catalogue import vehicle_default, vehicle_interface
 
 GRID_PATH = Path(__file__).with_name("grid.toml")
 GRAVITY = 9.80665
-DEFAULT_MASS = 2150.0  # kg, VehicleDynamics' default
-CG_TO_FRONT = 1.38  # m, VehicleDynamics' default: the front axle is this far ahead of the CG
 STEP_RISE = 0.15  # s, a pedal step reaches its level this fast
 BAR_TO_DECEL = 0.1  # m/s2 per bar of demand, roughly, with the default brake gains
 PROFILE_SHAPES = ("ramp", "step", "cycles")
@@ -134,7 +131,7 @@ def _entry(
     throttle = [point for point in throttle if point[0] <= duration]
     parameters = {
         "abs_enabled": bool(profile.get("abs", True)),
-        "vehicle_mass": DEFAULT_MASS * mass_factor,
+        "vehicle_mass": float(vehicle_default("vehicle_mass")) * mass_factor,
         "mass_error": float(rng.uniform(-grid["mass_error"], grid["mass_error"])),
         "noise_vx": float(noise["vx"]) * factor,
         "noise_omega": float(noise["omega"]) * factor,
@@ -197,7 +194,7 @@ def grid_entries(grid: dict) -> list[dict]:
                         speed_ms = speed / 3.6
                         x_jump = (
                             speed_ms * (float(grid["brake_start"]) + float(special["jump_after"]))
-                            + CG_TO_FRONT
+                            + float(vehicle_default("cg_to_front"))  # the front axle is ahead of the CG
                         )
                         road = {"surface": first, "after": second, "x_jump": round(x_jump, 2)}
                         description = (
@@ -230,7 +227,7 @@ def load_grid(path: str | Path = GRID_PATH) -> Grid:
     if not entries:
         raise GridError(f"{path}: the grid is empty (no surface x speed x profile x mass, no special road)")
     data = {"surfaces": grid["surfaces"], "scenario": entries}
-    scenarios = parse_catalogue(data, load_interface(VEHICLE_INTERFACE_PATH))
+    scenarios = parse_catalogue(data, vehicle_interface())
     for scenario in scenarios.values():
         if scenario.brake_start is None:
             raise GridError(f"{path}: run {scenario.name!r} never brakes")

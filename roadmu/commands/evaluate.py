@@ -23,6 +23,7 @@ from roadmu.paper_results import load_paper_results
 from roadmu.plots import EstimateSet, save_run_plot
 from roadmu.report import ReportContext, outlier_rows, target_checks, write_report
 from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
+from roadmu.scenarios.catalogue import vehicle_default
 from roadmu.scoring import WHEELS
 
 INPUT_SET_LABELS = {
@@ -30,7 +31,6 @@ INPUT_SET_LABELS = {
     5: r"5-input ($V_0, dV_x, \sigma_i, m_v, P_i$)",
     6: r"6-input ($V_0, dV_x, \sigma_i, m_v, P_i, dP_i$)",
 }
-DEFAULT_WHEEL_RADIUS = 0.334  # m, the vehicle FMU's default
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -79,7 +79,7 @@ def write_figures(evaluation: Evaluation, records: dict, out: Path) -> dict[str,
         path = save_run_plot(
             record, out / "figures" / f"{scenario.name}.png", sets,
             title=f"{scenario.name} ({scenario.paper}): {scenario.road}, {scenario.speed_kmh:g} km/h",
-            wheel_radius=float(scenario.parameters.get("wheel_radius", DEFAULT_WHEEL_RADIUS)),
+            wheel_radius=float(scenario.parameters.get("wheel_radius", vehicle_default("wheel_radius"))),
         )  # fmt: skip
         figures[scenario.name] = path.relative_to(out).as_posix()
     return figures

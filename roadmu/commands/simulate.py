@@ -10,9 +10,8 @@ from roadmu import paths
 from roadmu.cosim import Component, CoSimulation, FmiError, write_csv
 from roadmu.plots import estimates_from_result, save_run_plot
 from roadmu.scenarios import UnknownScenarioError, get_scenario, load_catalogue
+from roadmu.scenarios.catalogue import vehicle_default
 from roadmu.summary import format_summary, summarise
-
-DEFAULT_WHEEL_RADIUS = 0.334  # m, the vehicle FMU's default
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -97,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
 
     csv_path = write_csv(result, args.out / f"{scenario.name}.csv")
-    radius = float(scenario.parameters.get("wheel_radius", DEFAULT_WHEEL_RADIUS))
+    radius = float(scenario.parameters.get("wheel_radius", vehicle_default("wheel_radius")))
     png_path = save_run_plot(
         result,
         args.out / f"{scenario.name}.png",

@@ -327,6 +327,17 @@ def load_catalogue(
 
 
 @cache
+def vehicle_interface() -> Interface:
+    """VehicleDynamics' interface (interface.toml), read once."""
+    return load_interface(VEHICLE_INTERFACE_PATH)
+
+
+def vehicle_default(name: str) -> ParameterValue:
+    """The vehicle FMU's start value of parameter ``name`` (in the FMU's unit)."""
+    return vehicle_interface()[name].start
+
+
+@cache
 def _default_catalogue() -> dict[str, Scenario]:
     return load_catalogue()
 
