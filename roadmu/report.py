@@ -152,12 +152,6 @@ def correlation_rows(evaluation: Evaluation, pool: str, paper: PaperResults) -> 
     return rows
 
 
-def _worst_run(evaluation: Evaluation, kinds: Sequence[str]) -> tuple[str, float]:
-    scores = [(s.name, evaluation.scores[(s.name, TARGET_INPUT_SET)].overall.outlier_share)
-              for s in evaluation.scenarios if s.kind in kinds]  # fmt: skip
-    return max(scores, key=lambda item: -1.0 if math.isnan(item[1]) else item[1])
-
-
 def target_checks(evaluation: Evaluation, paper: PaperResults) -> list[Check]:
     """The issue's targets for the 6-input classifier, each judged on the figures of the tables."""
     n = TARGET_INPUT_SET
