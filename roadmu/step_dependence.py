@@ -137,14 +137,14 @@ def study(vehicle_fmu: str | Path, scenario: str) -> list[tuple[str, str, float,
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", nargs="+", default=["asphalt_80", "split_25"])
-    parser.add_argument("--vehicle-fmu", type=Path, default=VEHICLE_FMU)
+    parser.add_argument("--vehicle-dynamics", type=Path, default=VEHICLE_FMU)
     args = parser.parse_args(argv)
-    if not args.vehicle_fmu.is_file():
-        parser.error(f"{args.vehicle_fmu} does not exist: run python build.py first")
+    if not args.vehicle_dynamics.is_file():
+        parser.error(f"{args.vehicle_dynamics} does not exist: run python build.py first")
     print("| scenario | signals | steps | max |mu_hat - 1 ms| | share > 0.05 |")
     print("| --- | --- | --- | --- | --- |")
     for scenario in args.scenario:
-        for signals, label, largest, share in study(args.vehicle_fmu, scenario):
+        for signals, label, largest, share in study(args.vehicle_dynamics, scenario):
             print(f"| {scenario} | {signals} | {label} | {largest:.3f} | {share:.1%} |")
     return 0
 

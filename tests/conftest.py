@@ -22,7 +22,7 @@ def run_evaluate(
     fmus = [
         "--fmu",
         str(fmu_dir / "FrictionEstimator.fmu"),
-        "--vehicle",
+        "--vehicle-dynamics",
         str(fmu_dir / "VehicleDynamics.fmu"),
     ]
     command = [sys.executable, "-m", "roadmu.cli", "evaluate", *options, "--out", str(out), *fmus]

@@ -156,7 +156,7 @@ def roadmu(*args) -> subprocess.CompletedProcess:
 def test_simulate_cli_with_the_foreign_car(foreign, fmu_dir, tmp_path):
     estimator = fmu_dir / "FrictionEstimator.fmu"
     common = ("simulate", "snow_45", "--estimator", estimator, "--step", "0.002")
-    ours = roadmu(*common, "--vehicle", fmu_dir / "VehicleDynamics.fmu", "--out", tmp_path / "ours")
+    ours = roadmu(*common, "--vehicle-dynamics", fmu_dir / "VehicleDynamics.fmu", "--out", tmp_path / "ours")
     theirs = roadmu(
         *common, "--vehicle-fmu", foreign["fmu"], "--signals", foreign["map"], "--out", tmp_path / "theirs"
     )
@@ -173,7 +173,7 @@ def test_dataset_and_evaluate_with_the_foreign_car(foreign, fmu_dir, tmp_path):
     from training_support import write_grid
 
     grid = write_grid(tmp_path)
-    vehicle = ("--vehicle", fmu_dir / "VehicleDynamics.fmu")
+    vehicle = ("--vehicle-dynamics", fmu_dir / "VehicleDynamics.fmu")
     byo = ("--vehicle-fmu", foreign["fmu"], "--signals", foreign["map"])
     for name, options in (("ours", vehicle), ("theirs", byo)):
         result = roadmu(

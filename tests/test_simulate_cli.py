@@ -23,7 +23,7 @@ def roadmu(*args: str, cwd: Path = REPO_ROOT) -> subprocess.CompletedProcess:
 def test_simulate_writes_csv_png_and_summary(vehicle_fmu, tmp_path):
     out = tmp_path / "tmp"
     result = roadmu(
-        "simulate", "asphalt_80", "--out", str(out), "--vehicle", str(vehicle_fmu), "--no-estimator"
+        "simulate", "asphalt_80", "--out", str(out), "--vehicle-dynamics", str(vehicle_fmu), "--no-estimator"
     )
     assert result.returncode == 0, result.stderr
     csv, png = out / "asphalt_80.csv", out / "asphalt_80.png"
@@ -53,7 +53,7 @@ def test_unknown_scenario_exits_2_listing_the_known_ones():
 
 def test_missing_fmu_says_to_build(tmp_path):
     result = roadmu(
-        "simulate", "asphalt_80", "--vehicle", str(tmp_path / "absent.fmu"), "--out", str(tmp_path)
+        "simulate", "asphalt_80", "--vehicle-dynamics", str(tmp_path / "absent.fmu"), "--out", str(tmp_path)
     )
     assert result.returncode == 1
     assert "python build.py" in result.stderr
@@ -75,7 +75,7 @@ def test_simulate_with_the_estimator(fmu_dir, vehicle_fmu, tmp_path):
         "asphalt_50",
         "--out",
         str(tmp_path),
-        "--vehicle",
+        "--vehicle-dynamics",
         str(vehicle_fmu),
         "--estimator",
         str(estimator),

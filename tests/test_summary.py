@@ -78,7 +78,13 @@ def printed(text: str, label: str) -> float:
 
 def test_simulate_prints_the_stopping_figures_of_the_run_it_wrote(vehicle_fmu, tmp_path):
     result = roadmu(
-        "simulate", "snow_45", "--out", str(tmp_path), "--vehicle", str(vehicle_fmu), "--no-estimator"
+        "simulate",
+        "snow_45",
+        "--out",
+        str(tmp_path),
+        "--vehicle-dynamics",
+        str(vehicle_fmu),
+        "--no-estimator",
     )
     assert result.returncode == 0, result.stderr
     record = read_csv(tmp_path / "snow_45.csv")

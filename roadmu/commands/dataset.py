@@ -30,7 +30,11 @@ def add_dataset_options(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("--grid", type=Path, default=GRID_PATH, help="training grid (default: %(default)s)")
     parser.add_argument(
-        "--vehicle", type=Path, default=paths.VEHICLE_FMU, help="vehicle FMU (default: %(default)s)"
+        "--vehicle-dynamics",
+        type=Path,
+        default=paths.VEHICLE_FMU,
+        metavar="X.fmu",
+        help="the VehicleDynamics FMU to run (default: %(default)s)",
     )
     parser.add_argument(
         "--jobs",
@@ -51,7 +55,7 @@ def load_dataset(args: argparse.Namespace, rebuild: bool = False):
     from roadmu.training.dataset import build_dataset, get_dataset, store
 
     foreign, _ = foreign_vehicle(args.parser, args)
-    vehicle = foreign or default_fmu(args.vehicle)
+    vehicle = foreign or default_fmu(args.vehicle_dynamics)
     signals = args.signals if foreign else None
     if rebuild:
         dataset = build_dataset(

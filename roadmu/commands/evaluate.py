@@ -73,7 +73,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--no-model-based", action="store_true", help="score the network's input sets only")
     parser.add_argument(
-        "--vehicle", type=Path, default=paths.VEHICLE_FMU, help="vehicle FMU (default: %(default)s)"
+        "--vehicle-dynamics",
+        type=Path,
+        default=paths.VEHICLE_FMU,
+        metavar="X.fmu",
+        help="the VehicleDynamics FMU to run (default: %(default)s)",
     )
     parser.add_argument(
         "--scenarios",
@@ -195,7 +199,7 @@ def run_foreign(args: argparse.Namespace, input_sets: tuple[int, ...]) -> tuple[
             )
             return 2
     references = (model_based_variant(args.model_based),) if args.model_based else ()
-    setup = RunSetup(args.vehicle, args.fmu, input_sets, suite="foreign", references=references)
+    setup = RunSetup(args.vehicle_dynamics, args.fmu, input_sets, suite="foreign", references=references)
     try:
         records = run_scenarios(setup, names, jobs=args.jobs)
     except BatchError as error:
@@ -211,7 +215,7 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     input_sets = (4, 5, 6) if args.input_set == "all" else (int(args.input_set),)
     foreign, _ = foreign_vehicle(args.parser, args)  # checks the map before any run
-    vehicle = foreign or args.vehicle
+    vehicle = foreign or args.vehicle_dynamics
     if foreign is not None and args.suite != "catalogue":
         print("roadmu evaluate: error: --vehicle-fmu runs the catalogue only (the foreign suite sets "
               "VehicleDynamics' own car parameters)", file=sys.stderr)  # fmt: skip

@@ -66,7 +66,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="estimator FMU to test instead of FMU_DIR/FrictionEstimator.fmu",
     )
     parser.add_argument(
-        "--vehicle", type=Path, default=None, help="vehicle FMU instead of FMU_DIR/VehicleDynamics.fmu"
+        "--vehicle-dynamics",
+        type=Path,
+        default=None,
+        metavar="X.fmu",
+        help="the VehicleDynamics FMU instead of FMU_DIR/VehicleDynamics.fmu",
     )
     parser.add_argument(
         "--references", type=Path, default=REFERENCE_DIR, help="reference folder (default: %(default)s)"
@@ -83,7 +87,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _fmus(args: argparse.Namespace) -> tuple[Path, Path]:
-    vehicle = args.vehicle or default_fmu(args.fmu_dir / "VehicleDynamics.fmu")
+    vehicle = args.vehicle_dynamics or default_fmu(args.fmu_dir / "VehicleDynamics.fmu")
     estimator = args.fmu or default_fmu(args.fmu_dir / "FrictionEstimator.fmu")
     return vehicle, estimator
 

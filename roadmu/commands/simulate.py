@@ -40,7 +40,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="record every n-th communication point (default: %(default)s)",
     )
     parser.add_argument(
-        "--vehicle", type=Path, default=paths.VEHICLE_FMU, help="vehicle FMU (default: %(default)s)"
+        "--vehicle-dynamics",
+        type=Path,
+        default=paths.VEHICLE_FMU,
+        metavar="X.fmu",
+        help="the VehicleDynamics FMU to run (default: %(default)s)",
     )
     estimator = parser.add_mutually_exclusive_group()
     estimator.add_argument(
@@ -86,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"roadmu simulate: error: {error}", file=sys.stderr)
         return 2
     foreign, signal_map = foreign_vehicle(args.parser, args)
-    vehicle = foreign or default_fmu(args.vehicle)
+    vehicle = foreign or default_fmu(args.vehicle_dynamics)
     estimator = _estimator_path(args)
     for fmu in (vehicle, estimator):
         if fmu is not None and not Path(fmu).exists():
