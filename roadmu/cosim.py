@@ -129,15 +129,26 @@ def _check_units(slave: _Slave, upstream_units: Mapping[str, str | None]) -> Non
 
 
 class _Slave:
-    """One extracted and loaded FMU; instantiated afresh for every run."""
+    """One extracted and loaded FMU; instantiated afresh for every run.
 
-    def __init__(self, component: Component, callbacks: fmi2CallbackFunctions, unzipdir: str):
+    ``messages``: the co-simulation's recent FMU messages (shared by every slave, each quoting its
+    own instance's lines when a call fails).
+    """
+
+    def __init__(
+        self,
+        component: Component,
+        callbacks: fmi2CallbackFunctions,
+        unzipdir: str,
+        messages: Iterable[FmuMessage],
+    ):
         self.path = Path(component.path)
         md = read_model_description(str(self.path))
         if md.coSimulation is None:
             raise ValueError(f"{self.path.name} is not a Co-Simulation FMU")
         self.name = component.name or md.modelName
         self.parameters = dict(component.parameters)
+        self.messages = messages
         self.variables = {v.name: v for v in md.modelVariables}
         self.outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _TYPES]
         self.inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in _TYPES]
@@ -173,65 +184,85 @@ class _Slave:
                 self.in_groups[t] = (group, np.array([sources[v.name] for v in connected], dtype=np.intp))
         return [v.name for v in self.inputs if v.name not in sources]
 
-    def check(self, status: int, function: str, time: float, messages: Iterable[FmuMessage]) -> None:
+    def check(self, status: int, function: str, time: float) -> None:
+        """Log a warning status; raise FmiError quoting this instance's log on error, fatal or discard."""
         if status == 0:
             return
         label = status_name(status)
         if status == 1:
             log.warning("%s: %s at t = %g s returned warning", self.name, function, time)
             return
-        own = [f"  [{status_name(m.status)}] {m.message}" for m in messages if m.instance == self.name]
-        text = "\n".join(own[-20:]) or "  (the FMU logged nothing)"
-        raise FmiError(f"{self.name}: {function} at t = {time:g} s returned {label}; FMU log:\n{text}")
+        raise FmiError(
+            f"{self.name}: {function} at t = {time:g} s returned {label}; FMU log:\n{self._own_log()}"
+        )
 
-    def instantiate(self, messages: Iterable[FmuMessage]) -> None:
+    def _own_log(self, limit: int = 20) -> str:
+        """This instance's last ``limit`` messages, one indented line each."""
+        own = [f"  [{status_name(m.status)}] {m.message}" for m in self.messages if m.instance == self.name]
+        return "\n".join(own[-limit:]) or "  (the FMU logged nothing)"
+
+    def call(self, function: str, time: float, *arguments: object) -> None:
+        """Call the FMI function ``function`` on this instance with ``arguments``; check its status."""
+        status = self.raw[function](self.fmu.component, *arguments)
+        if status:
+            self.check(status, function, time)
+
+    def instantiate(self) -> None:
         try:
             self.fmu.instantiate(callbacks=self.callbacks, loggingOn=False)
         except Exception as error:
             self.fmu.component = None
-            own = "\n".join(f"  {m.message}" for m in messages if m.instance == self.name)
-            own = own or "  (the FMU logged nothing)"
-            raise FmiError(f"{self.name}: fmi2Instantiate failed ({error}); FMU log:\n{own}") from None
+            raise FmiError(
+                f"{self.name}: fmi2Instantiate failed ({error}); FMU log:\n{self._own_log()}"
+            ) from None
 
-    def set_values(
-        self, values: Mapping[str, ParameterValue], time: float, messages: Iterable[FmuMessage]
+    def initialise(
+        self, bus: np.ndarray, offset: int, parameters: Mapping[str, ParameterValue], stop: float
     ) -> None:
+        """Instantiate, set up 0..``stop`` [s], set ``parameters`` over the Component's own, initialise
+        with the inputs on ``bus`` at t = 0 and write the initial outputs to ``bus[offset:]``."""
+        self.instantiate()
+        self.call("fmi2SetupExperiment", 0.0, 0, 0.0, 0.0, 1, stop)
+        self.set_values({**self.parameters, **parameters}, 0.0)
+        self.call("fmi2EnterInitializationMode", 0.0)
+        self.set_inputs(bus, 0.0)
+        self.call("fmi2ExitInitializationMode", 0.0)
+        self.get_outputs(bus, offset, 0.0)
+
+    def set_values(self, values: Mapping[str, ParameterValue], time: float) -> None:
         for name, value in values.items():
             variable = self.variables.get(name)
             if variable is None or variable.causality not in ("parameter", "input"):
                 raise ValueError(f"{self.name} has no parameter or input {name!r}")
             ctype, _, setter, _ = _TYPES[variable.type]
             vr = (fmi2ValueReference * 1)(variable.valueReference)
-            buffer = (ctype * 1)(value)
-            status = self.raw[setter](self.fmu.component, vr, 1, buffer)
-            self.check(status, f"{setter}({name})", time, messages)
+            status = self.raw[setter](self.fmu.component, vr, 1, (ctype * 1)(value))
+            self.check(status, f"{setter}({name})", time)
 
-    def set_inputs(self, bus: np.ndarray, time: float, messages: Iterable[FmuMessage]) -> None:
-        component = self.fmu.component
+    def set_inputs(self, bus: np.ndarray, time: float) -> None:
+        """Set the connected inputs from their bus slots, through the input hook (Real inputs)."""
         for t, (group, source) in self.in_groups.items():
             if t == "Real":
                 np.take(bus, source, out=group.view)
                 if self.input_hook is not None:
                     self.input_hook(time, group.view)
+                self._to_fmu_units(group.view)
             else:
                 group.view[:] = bus[source]
-            setter = _TYPES[t][2]
-            status = self.raw[setter](component, group.vr, group.size, group.buffer)
-            if status:
-                self.check(status, setter, time, messages)
+            self.call(_TYPES[t][2], time, group.vr, group.size, group.buffer)
 
-    def get_outputs(self, bus: np.ndarray, offset: int, time: float, messages: Iterable[FmuMessage]) -> None:
-        component = self.fmu.component
+    def _to_fmu_units(self, values: np.ndarray) -> None:
+        """Convert Real input values (in place) from the bus's units to the FMU's: the same here."""
+
+    def get_outputs(self, bus: np.ndarray, offset: int, time: float) -> None:
+        """Write the outputs to ``bus[offset:]``, group by group in ``out_groups`` order."""
         for t, group in self.out_groups.items():
-            getter = _TYPES[t][1]
-            status = self.raw[getter](component, group.vr, group.size, group.buffer)
-            if status:
-                self.check(status, getter, time, messages)
+            self.call(_TYPES[t][1], time, group.vr, group.size, group.buffer)
             bus[offset : offset + group.size] = group.view
             offset += group.size
 
-    def step_calls(self, bus: np.ndarray, offset: int, messages: Iterable[FmuMessage]) -> tuple[list, list]:
-        """The per-step fmi2Set* and fmi2Get* calls of this instance, bound to ``bus`` for ``run``'s loop.
+    def step_calls(self, bus: np.ndarray, offset: int) -> tuple[list, list]:
+        """The per-step fmi2Set* and fmi2Get* calls of this instance, bound to ``bus`` for the step loop.
 
         Each entry is ``(function, arguments, before, after, label)``: ``before(t)`` (gather the
         inputs from the bus, apply the input hook) and ``after()`` (copy outputs into the bus) are
@@ -241,54 +272,41 @@ class _Slave:
         Integer and Boolean outputs (both C ints) share one buffer, copied into the bus at once.
         Same values either way: only numpy calls per step are saved.
         """
-        component = self.fmu.component
-        sets = []
+        return self._set_calls(bus), self._get_calls(bus, offset)
+
+    def _set_calls(self, bus: np.ndarray) -> list:
+        component, sets = self.fmu.component, []
         for t, (group, source) in self.in_groups.items():
             setter = _TYPES[t][2]
-            direct = t == "Real" and self.input_hook is None and _consecutive(source)
-            if direct:
-                values = _bus_window(bus, int(source[0]), group.size)
-                sets.append((self.raw[setter], (component, group.vr, group.size, values), None, None, setter))
-                continue
-            before = self._gather(bus, t, group, source)
-            sets.append(
-                (self.raw[setter], (component, group.vr, group.size, group.buffer), before, None, setter)
+            if t == "Real" and self.input_hook is None and _consecutive(source):
+                values, before = _bus_window(bus, int(source[0]), group.size), None
+            else:
+                values, before = group.buffer, self._gather(bus, t, group, source)
+            sets.append((self.raw[setter], (component, group.vr, group.size, values), before, None, setter))
+        return sets
+
+    def _get_calls(self, bus: np.ndarray, offset: int) -> list:
+        component, gets = self.fmu.component, []
+        real = self.out_groups.get("Real")
+        if real is not None:
+            values = _bus_window(bus, offset, real.size)
+            gets.append(
+                (self.raw["fmi2GetReal"], (component, real.vr, real.size, values), None, None, "fmi2GetReal")
             )
-        gets = []
         integers = [(t, g) for t, g in self.out_groups.items() if t != "Real"]
-        start = offset
-        for t, group in self.out_groups.items():
-            if t == "Real":
-                values = _bus_window(bus, start, group.size)
-                gets.append(
-                    (
-                        self.raw[_TYPES[t][1]],
-                        (component, group.vr, group.size, values),
-                        None,
-                        None,
-                        _TYPES[t][1],
-                    )
-                )
-            start += group.size
-        if integers:
-            first = offset + sum(g.size for t, g in self.out_groups.items() if t == "Real")
-            shared = np.zeros(sum(g.size for _, g in integers), dtype=np.int32)
-            position = 0
-            for t, group in integers:
-                window = (fmi2Integer * group.size).from_buffer(shared, 4 * position)
-                gets.append(
-                    (
-                        self.raw[_TYPES[t][1]],
-                        (component, group.vr, group.size, window),
-                        None,
-                        None,
-                        _TYPES[t][1],
-                    )
-                )
-                position += group.size
-            target = bus[first : first + len(shared)]
-            gets[-1] = (*gets[-1][:3], lambda: target.__setitem__(slice(None), shared), gets[-1][4])
-        return sets, gets
+        if not integers:
+            return gets
+        shared = np.zeros(sum(g.size for _, g in integers), dtype=np.int32)
+        position = 0
+        for t, group in integers:
+            getter = _TYPES[t][1]
+            window = (fmi2Integer * group.size).from_buffer(shared, 4 * position)
+            gets.append((self.raw[getter], (component, group.vr, group.size, window), None, None, getter))
+            position += group.size
+        first = offset + (real.size if real is not None else 0)
+        target = bus[first : first + len(shared)]
+        gets[-1] = (*gets[-1][:3], lambda: target.__setitem__(slice(None), shared), gets[-1][4])
+        return gets
 
     def _gather(
         self, bus: np.ndarray, kind: str, group: _Group, source: np.ndarray
@@ -355,7 +373,10 @@ class CoSimulation:
                 if path not in self._extracted:
                     self._extracted[path] = extract(str(path))
                     pythonfmu_exit.note_loaded(self._extracted[path])
-                self.slaves.append(_slave_class(component)(component, self._callbacks, self._extracted[path]))
+                slave_class = _slave_class(component)
+                self.slaves.append(
+                    slave_class(component, self._callbacks, self._extracted[path], self.messages)
+                )
             names = [s.name for s in self.slaves]
             if len(set(names)) != len(names):
                 raise ValueError(f"instance names must be unique, got {names}")
@@ -416,69 +437,73 @@ class CoSimulation:
         parameter values applied on top of each Component's own. ``input_hooks``: per instance
         name, what changes its Real inputs on their way from the bus (see the module doc).
         """
-        inputs = dict(inputs or {})
-        parameters = dict(parameters or {})
-        input_hooks = dict(input_hooks or {})
+        inputs, parameters, input_hooks = dict(inputs or {}), dict(parameters or {}), dict(input_hooks or {})
         unknown = (set(parameters) | set(input_hooks)) - {s.name for s in self.slaves}
         if unknown:
             raise ValueError(f"parameters or input hooks for unknown FMU instance(s) {sorted(unknown)}")
         times = time_grid(duration, self.step)
-        n_steps = len(times) - 1
         external = list(inputs)
         columns, offsets, types = self._layout(external)
+        self._bind_hooks(input_hooks)
+        ext_values = np.column_stack([inputs[n](times) for n in external]) if external else None
+        bus = np.zeros(len(columns))
+        record = np.empty((len(range(0, len(times), self.decimation)), len(columns)))
+        self.messages.clear()
+        try:
+            self._initialise(bus, offsets, ext_values, parameters, float(times[-1]))
+            record[0] = bus
+            self._step_loop(bus, offsets, times, ext_values, record)
+            for slave in self.slaves:
+                slave.call("fmi2Terminate", times[-1])
+        finally:
+            for slave in self.slaves:
+                slave.free_instance()
+        return self._collect(record, columns, types, times)
+
+    def _bind_hooks(self, input_hooks: Mapping[str, InputHookFactory]) -> None:
+        """Bind each instance's input hook to its connected Real inputs; log the unconnected inputs."""
         for slave in self.slaves:
             factory = input_hooks.get(slave.name)
             slave.input_hook = factory.bind(slave.real_inputs) if factory is not None else None
         for name, missing in self.unconnected_inputs.items():
             log.info("%s: unconnected inputs stay at their start values: %s", name, ", ".join(missing))
-        n_ext = len(external)
-        ext_values = np.column_stack([inputs[n](times) for n in external]) if external else None
-        bus = np.zeros(len(columns))
-        record_at = range(0, n_steps + 1, self.decimation)
-        record = np.empty((len(record_at), len(columns)))
-        messages = self.messages
-        messages.clear()
-        try:
-            if n_ext:
-                bus[:n_ext] = ext_values[0]
-            for slave, offset in zip(self.slaves, offsets, strict=True):
-                slave.instantiate(messages)
-                slave.check(
-                    slave.raw["fmi2SetupExperiment"](slave.fmu.component, 0, 0.0, 0.0, 1, times[-1]),
-                    "fmi2SetupExperiment",
-                    0.0,
-                    messages,
-                )
-                slave.set_values({**slave.parameters, **parameters.get(slave.name, {})}, 0.0, messages)
-                slave.check(
-                    self._call(slave, "fmi2EnterInitializationMode"),
-                    "fmi2EnterInitializationMode",
-                    0.0,
-                    messages,
-                )
-                slave.set_inputs(bus, 0.0, messages)
-                slave.check(
-                    self._call(slave, "fmi2ExitInitializationMode"),
-                    "fmi2ExitInitializationMode",
-                    0.0,
-                    messages,
-                )
-                slave.get_outputs(bus, offset, 0.0, messages)
-            record[0] = bus
-            self._step_loop(bus, offsets, times, ext_values, record)
-            for slave in self.slaves:
-                slave.check(self._call(slave, "fmi2Terminate"), "fmi2Terminate", times[-1], messages)
-        finally:
-            for slave in self.slaves:
-                slave.free_instance()
+
+    def _initialise(
+        self,
+        bus: np.ndarray,
+        offsets: list[int],
+        ext: np.ndarray | None,
+        parameters: Mapping[str, Mapping[str, ParameterValue]],
+        stop: float,
+    ) -> None:
+        """Initialise the FMUs upstream first at t = 0, each from the outputs of those before it."""
+        if ext is not None:
+            bus[: ext.shape[1]] = ext[0]
+        for slave, offset in zip(self.slaves, offsets, strict=True):
+            slave.initialise(bus, offset, parameters.get(slave.name, {}), stop)
+
+    def _collect(
+        self, record: np.ndarray, columns: list[str], types: list[str], times: np.ndarray
+    ) -> np.ndarray:
+        """The recorded rows as the structured result array (``time``, then ``columns``)."""
         result = np.empty(
-            len(record_at),
+            len(record),
             dtype=[("time", np.float64)] + [(c, _TYPES[t][3]) for c, t in zip(columns, types, strict=True)],
         )
         result["time"] = times[:: self.decimation]
         for index, column in enumerate(columns):
             result[column] = record[:, index]
         return result
+
+    def _bound_calls(self, bus: np.ndarray, offsets: list[int]) -> tuple[list, list, list]:
+        """Every instance's per-step calls bound once per run: (sets, steppers, gets), upstream first."""
+        sets, gets = [], []
+        for slave, offset in zip(self.slaves, offsets, strict=True):
+            slave_sets, slave_gets = slave.step_calls(bus, offset)
+            sets += [(slave, *call) for call in slave_sets]
+            gets += [(slave, *call) for call in slave_gets]
+        steppers = [(s, s.raw["fmi2DoStep"], s.fmu.component) for s in self.slaves]
+        return sets, steppers, gets
 
     def _step_loop(
         self,
@@ -494,13 +519,8 @@ class CoSimulation:
         native estimator costs are this loop, not the FMUs): the calls are bound once, with their
         arguments, by _Slave.step_calls, and the times are Python floats.
         """
-        messages, h, decimation = self.messages, self.step, self.decimation
-        sets, gets = [], []
-        for slave, offset in zip(self.slaves, offsets, strict=True):
-            slave_sets, slave_gets = slave.step_calls(bus, offset, messages)
-            sets += [(slave, *call) for call in slave_sets]
-            gets += [(slave, *call) for call in slave_gets]
-        steppers = [(s, s.raw["fmi2DoStep"], s.fmu.component) for s in self.slaves]
+        h, decimation = self.step, self.decimation
+        sets, steppers, gets = self._bound_calls(bus, offsets)
         n_ext = 0 if ext is None else ext.shape[1]
         clock = times.tolist()
         row = 1
@@ -511,15 +531,15 @@ class CoSimulation:
                     before(t)
                 status = function(*arguments)
                 if status:
-                    slave.check(status, label, t, messages)
+                    slave.check(status, label, t)
             for slave, do_step, component in steppers:
                 status = do_step(component, t, h, 1)
                 if status:
-                    slave.check(status, "fmi2DoStep", t, messages)
+                    slave.check(status, "fmi2DoStep", t)
             for slave, function, arguments, _, after, label in gets:
                 status = function(*arguments)
                 if status:
-                    slave.check(status, label, clock[k + 1], messages)
+                    slave.check(status, label, clock[k + 1])
                 if after is not None:
                     after()
             if n_ext:
@@ -527,10 +547,6 @@ class CoSimulation:
             if (k + 1) % decimation == 0:
                 record[row] = bus
                 row += 1
-
-    @staticmethod
-    def _call(slave: _Slave, function: str) -> int:
-        return slave.raw[function](slave.fmu.component)
 
 
 def write_csv(result: np.ndarray, path: str | Path) -> Path:

@@ -22,16 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
-from roadmu.cosim import _TYPES, _Slave
-from roadmu.fmi.fmi_logging import FmuMessage
+from roadmu.cosim import _Slave
 from roadmu.signal_map import SignalMap
 
 
 class AdaptedSlave(_Slave):
     """A ``_Slave`` whose mapped variables carry roadmu names and units (see the module doc)."""
 
-    def __init__(self, component, callbacks, unzipdir: str):
-        super().__init__(component, callbacks, unzipdir)
+    def __init__(self, component, callbacks, unzipdir: str, messages):
+        super().__init__(component, callbacks, unzipdir, messages)
         signal_map: SignalMap = component.signal_map
         from fmpy import read_model_description
 
@@ -68,28 +67,17 @@ class AdaptedSlave(_Slave):
         self._in_scale, self._in_offset = self._affine(self.real_inputs)
         return missing
 
-    def set_values(self, values, time: float, messages: Iterable[FmuMessage]) -> None:
+    def set_values(self, values, time: float) -> None:
         converted = {}
         for name, value in values.items():
             scale, offset = self.conversion.get(name, (1.0, 0.0))
             converted[name] = (value - offset) / scale if name in self.conversion else value
-        super().set_values(converted, time, messages)
+        super().set_values(converted, time)
 
-    def set_inputs(self, bus: np.ndarray, time: float, messages: Iterable[FmuMessage]) -> None:
-        component = self.fmu.component
-        for t, (group, source) in self.in_groups.items():
-            if t == "Real":
-                np.take(bus, source, out=group.view)
-                if self.input_hook is not None:
-                    self.input_hook(time, group.view)
-                group.view[:] = (group.view - self._in_offset) / self._in_scale
-            else:
-                group.view[:] = bus[source]
-            status = self.raw[_TYPES[t][2]](component, group.vr, group.size, group.buffer)
-            if status:
-                self.check(status, _TYPES[t][2], time, messages)
+    def _to_fmu_units(self, values: np.ndarray) -> None:
+        values[:] = (values - self._in_offset) / self._in_scale
 
-    def step_calls(self, bus: np.ndarray, offset: int, messages: Iterable[FmuMessage]) -> tuple[list, list]:
+    def step_calls(self, bus: np.ndarray, offset: int) -> tuple[list, list]:
         """The per-step calls for CoSimulation's loop, through this slave's converting ``set_inputs``
         and ``get_outputs``: the bound fast path of ``_Slave.step_calls`` reads and writes the bus
         directly and would skip the unit conversion."""
@@ -97,18 +85,18 @@ class AdaptedSlave(_Slave):
 
         def converted_inputs(time: float) -> None:
             clock[0] = time
-            self.set_inputs(bus, time, messages)
+            self.set_inputs(bus, time)
 
         def converted_outputs() -> None:
-            self.get_outputs(bus, offset, clock[0], messages)
+            self.get_outputs(bus, offset, clock[0])
 
         return (
             [(_no_call, (), converted_inputs, None, "fmi2SetReal")],
             [(_no_call, (), None, converted_outputs, "fmi2GetReal")],
         )
 
-    def get_outputs(self, bus: np.ndarray, offset: int, time: float, messages: Iterable[FmuMessage]) -> None:
-        super().get_outputs(bus, offset, time, messages)
+    def get_outputs(self, bus: np.ndarray, offset: int, time: float) -> None:
+        super().get_outputs(bus, offset, time)
         if "Real" in self.out_groups:  # the Real group comes first on the bus (cosim._TYPES order)
             real = bus[offset : offset + self.out_groups["Real"].size]
             real *= self._out_scale

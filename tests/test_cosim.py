@@ -219,6 +219,23 @@ def test_an_fmu_error_raises_with_the_fmus_log(vehicle_fmu, probe_fmu):
     assert "probe failure requested" in message
 
 
+def test_a_failed_run_frees_every_instance_and_leaves_the_next_run_as_a_fresh_one(vehicle_fmu, probe_fmu):
+    scenario = get_scenario("split_25")
+    vehicle = Component(vehicle_fmu, name="VehicleDynamics")
+    with CoSimulation([vehicle, probe_fmu]) as cosim:
+        with pytest.raises(FmiError, match="probe failure requested"):
+            cosim.run(
+                scenario.duration,
+                scenario.signals,
+                {"VehicleDynamics": scenario.parameters, "Probe": {"fail_at": 0.5}},
+            )
+        assert [slave.fmu.component for slave in cosim.slaves] == [None, None]
+        after = cosim.run(scenario.duration, scenario.signals, {"VehicleDynamics": scenario.parameters})
+    fresh = simulate_scenario(scenario, vehicle_fmu, downstream=[probe_fmu])
+    for name in fresh.dtype.names:
+        np.testing.assert_array_equal(after[name], fresh[name], err_msg=name)
+
+
 def test_unknown_parameter_is_refused(vehicle_fmu):
     with CoSimulation([vehicle_fmu]) as cosim, pytest.raises(ValueError, match="no_such_parameter"):
         cosim.run(0.01, parameters={"VehicleDynamics": {"no_such_parameter": 1.0}})
@@ -285,7 +302,7 @@ def test_duplicate_instance_names_are_refused_without_leaking_folders_or_the_log
 def test_the_raw_fmi_functions_report_every_status_that_fmpys_wrappers_drop(vehicle_fmu):
     with CoSimulation([vehicle_fmu]) as cosim:
         slave = cosim.slaves[0]
-        slave.instantiate(cosim.messages)
+        slave.instantiate()
         raw = raw_functions(slave.fmu)
         vr = (fmpy.fmi2.fmi2ValueReference * 1)(slave.variables["vx"].valueReference)
         # Setting an output is fmi2Error (3) in every FMU built on roadmu's C runtime; fmpy would raise.
