@@ -152,15 +152,7 @@ class _Slave:
         self.variables = {v.name: v for v in md.modelVariables}
         self.outputs = [v for v in md.modelVariables if v.causality == "output" and v.type in _TYPES]
         self.inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in _TYPES]
-        self.unzipdir = unzipdir
-        self.fmu = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=self.unzipdir,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=self.name,
-        )
-        self.callbacks = callbacks
-        self.raw = raw_functions(self.fmu)  # every status, no wrapper frame (roadmu/fmi/fmpy_raw.py)
+        self._adapt(component)
         self.out_groups = {
             t: _Group(_TYPES[t][0], [v.valueReference for v in self.outputs if v.type == t]) for t in _TYPES
         }
@@ -168,6 +160,24 @@ class _Slave:
         self.in_groups: dict[str, tuple[_Group, np.ndarray]] = {}
         self.real_inputs: list[str] = []  # connected Real inputs, in input-buffer order
         self.input_hook: Callable[[float, np.ndarray], None] | None = None
+        self.unzipdir = unzipdir
+        self.callbacks = callbacks
+        # Loading the library comes last: an FMU refused above leaves nothing loaded.
+        self.fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        try:
+            self.raw = raw_functions(self.fmu)  # every status, no wrapper frame (roadmu/fmi/fmpy_raw.py)
+        except Exception:
+            self.fmu.freeLibrary()
+            raise
+
+    def _adapt(self, component: Component) -> None:
+        """Where a subclass renames ``variables``, ``outputs`` and ``inputs`` (roadmu.signal_adapter);
+        called before the value-reference groups are made and the library is loaded."""
 
     def output_names(self) -> list[str]:
         return [v.name for t in self.out_groups for v in self.outputs if v.type == t]

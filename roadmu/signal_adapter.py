@@ -29,8 +29,9 @@ from roadmu.signal_map import SignalMap
 class AdaptedSlave(_Slave):
     """A ``_Slave`` whose mapped variables carry roadmu names and units (see the module doc)."""
 
-    def __init__(self, component, callbacks, unzipdir: str, messages):
-        super().__init__(component, callbacks, unzipdir, messages)
+    def _adapt(self, component) -> None:
+        """Rename the mapped variables and note their conversions; refuse a map that disagrees with
+        the FMU (before cosim loads its library, so a refused FMU leaves nothing loaded)."""
         signal_map: SignalMap = component.signal_map
         from fmpy import read_model_description
 

@@ -142,10 +142,14 @@ try:
     CoSimulation([Component(Path({str(foreign["fmu"])!r}), signal_map=load_signal_map({str(bad)!r}))])
     print(json.dumps("accepted"))
 except SignalMapError as error:
-    print(json.dumps(str(error)))
+    # A refused FMU leaves nothing loaded: its library is not mapped into this process.
+    loaded = [line for line in open("/proc/self/maps") if "ForeignCar" in line]
+    print(json.dumps({{"error": str(error), "loaded": loaded}}))
 """
-    message = run_fresh(code)
+    refused = run_fresh(code)
+    message = refused["error"]
     assert "signal vx" in message and "'m/s'" in message and "'km/h'" in message
+    assert refused["loaded"] == []
 
 
 def roadmu(*args) -> subprocess.CompletedProcess:
