@@ -180,7 +180,7 @@ def test_a_non_positive_step_is_an_error_and_leaves_the_instance_in_error_state(
     assert "must be positive" in messages[-1][1]
     with pytest.raises(FMICallException):
         slave.doStep(0.0, 1e-3)
-    assert "not allowed in the error state" in messages[-1][1]
+    assert "not allowed in state error" in messages[-1][1]
     assert slave.getFloat64([refs["vx"]])[0] == pytest.approx(22.2222222, abs=1e-6)  # getters stay allowed
     slave.freeInstance()
 

@@ -5,8 +5,9 @@ Layout of a C FMU's source folder (the same for every one, like the Reference FM
     <Name>/interface.toml        variables, units, descriptions (the single definition)
     <Name>/model.h               ModelData: the variables plus internal state
     <Name>/*.c                   the model
-    roadmu/fmi/c_runtime/        the generic FMI wrappers every C FMU shares: fmi2_cosim.c for
-                                 FMI 2, fmi3_cosim.c for FMI 3, behind the same fmu_model.h
+    roadmu/fmi/c_runtime/        the runtime every C FMU shares: the version-neutral core
+                                 fmu_instance.c with fmi2_cosim.c (FMI 2) or fmi3_cosim.c
+                                 (FMI 3) on top, behind the same fmu_model.h
 
 The packed FMU holds modelDescription.xml, one binary per target (FMI 2: binaries/linux64/<Name>.so
 and binaries/win64/<Name>.dll; FMI 3: binaries/x86_64-linux and binaries/x86_64-windows) and
@@ -75,7 +76,11 @@ class FmiLayer:
 # The model contract (fmu_model.h) speaks fmi2Status, so FMI 3 builds ship the FMI 2 headers too.
 FMI2 = FmiLayer("fmi2", ("fmi2_cosim.c", "fmu_instance.c"), FMI2_HEADER_NAMES, "linux64", "win64")
 FMI3 = FmiLayer(
-    "fmi3", ("fmi3_cosim.c",), FMI2_HEADER_NAMES + FMI3_HEADER_NAMES, "x86_64-linux", "x86_64-windows"
+    "fmi3",
+    ("fmi3_cosim.c", "fmu_instance.c"),
+    FMI2_HEADER_NAMES + FMI3_HEADER_NAMES,
+    "x86_64-linux",
+    "x86_64-windows",
 )
 _WARNED_NO_MINGW: list[bool] = []
 

@@ -1,20 +1,31 @@
-/* The contract between the generic FMI 2 Co-Simulation wrapper (fmi2_cosim.c) and a model.
+/* The contract between the FMI layers of the C runtime (fmi2_cosim.c, fmi3_cosim.c, both on the
+ * version-neutral core fmu_instance.c) and a model.
  *
  * Each C FMU provides a "model.h" that includes its generated "variables.h", defines
  * ModelData (plain data only, no pointers: the FMU state is a byte copy of it) with a
- * ModelVariables member named `var`, and implements the three functions below.
+ * ModelVariables member named `var`, and implements the three functions below. The contract
+ * speaks fmi2Status, whose numbering (OK, Warning, Discard, Error, Fatal = 0..4) FMI 3's
+ * fmi3Status shares, so one model.c serves both FMI versions.
  */
 #ifndef FMU_MODEL_H
 #define FMU_MODEL_H
 
 #include "fmi2Functions.h"
 
-typedef struct {
-    fmi2CallbackLogger logger;
-    fmi2ComponentEnvironment environment;
+typedef struct FmuLogger FmuLogger;
+
+/* How an FMI layer hands one formatted message to the importer's logger. */
+typedef void (*FmuLogSink)(const FmuLogger *log, fmi2Status status, const char *category, const char *message);
+
+struct FmuLogger {
+    FmuLogSink sink;
+    /* The importer's callback as the layer received it (fmi2CallbackLogger or
+     * fmi3LogMessageCallback); only the layer's own sink casts it back and calls it. */
+    void (*callback)(void);
+    void *environment;
     const char *instance_name;
     int logging_on;
-} FmuLogger;
+};
 
 /* printf-style message to the importer's logger (always for warnings and errors). */
 void fmu_log(const FmuLogger *log, fmi2Status status, const char *category, const char *format, ...);
