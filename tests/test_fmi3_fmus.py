@@ -1,10 +1,12 @@
 """The FMI 3.0 variants of the C FMUs (build/fmus/fmi3/): valid, the FMI 2 variants' variables typed
-the FMI 3 way, reproducible, bit-identical outputs to the FMI 2 variants on a catalogue run, and the
-FMI 3 call rules (instantiationToken, step size, parameters after initialisation, FMU state)."""
+the FMI 3 way, the same ModelStructure dependencies, reproducible, bit-identical outputs to the FMI 2
+variants on a catalogue run, and the FMI 3 call rules (instantiationToken, step size, parameters
+after initialisation, FMU state, recovery from the error state)."""
 
 from __future__ import annotations
 
 import shutil
+import zipfile
 
 import fmpy
 import numpy as np
@@ -65,6 +67,33 @@ def test_the_variables_are_the_fmi2_variants_typed_for_fmi3(fmu_dir, name):
         assert [getattr(new, a) for a in same] == [getattr(old, a) for a in same], old.name
     assert {u.name for u in fmi3.unitDefinitions} >= {v.unit for v in fmi3.modelVariables if v.unit}
     assert [o.variable.name for o in fmi3.outputs] == [o.variable.name for o in fmi2.outputs]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_outputs_have_the_dependencies_of_the_fmi2_variant(fmu_dir, name):
+    fmi2 = fmpy.read_model_description(str(fmu_dir / f"{name}.fmu"))
+    fmi3 = fmpy.read_model_description(str(fmu_dir / "fmi3" / f"{name}.fmu"))
+    for old, new in zip(fmi2.outputs, fmi3.outputs, strict=True):
+        assert new.dependencies is not None, new.variable.name  # listed, not "depends on everything"
+        assert [v.name for v in new.dependencies] == [v.name for v in old.dependencies]
+
+
+def test_a_feed_through_output_lists_its_input_by_value_reference(tmp_path):
+    # No shipped output feeds through (all are []), so a copy of EmptyC declares y = f(u).
+    source = shutil.copytree(REPO_ROOT / "fmu_src" / "EmptyC", tmp_path / "EmptyC")
+    toml = source / "interface.toml"
+    toml.write_text(toml.read_text().replace('name = "y"\n', 'name = "y"\ndepends_on = ["u"]\n'))
+    fmus = {
+        "fmi2": build_c_fmu(source, tmp_path / "fmi2", windows=False),
+        "fmi3": build_c_fmu(source, tmp_path / "fmi3", layer=FMI3, windows=False),
+    }
+    for fmu in fmus.values():
+        assert validate_fmu(str(fmu)) == []
+        (output,) = fmpy.read_model_description(str(fmu)).outputs
+        assert (output.variable.name, [v.name for v in output.dependencies]) == ("y", ["u"])
+    with zipfile.ZipFile(fmus["fmi3"]) as archive:
+        xml = archive.read("modelDescription.xml").decode()
+    assert '<Output valueReference="1" dependencies="0" />' in xml  # u's value reference, not its index
 
 
 def test_the_build_is_reproducible(tmp_path):
@@ -216,6 +245,25 @@ def test_the_fmu_state_round_trips_through_serialisation(vehicle3):
         slave.doStep(k * 1e-3, 1e-3)
     assert slave.getFloat64([refs["vx"], refs["p_fl"]]) == later
     assert later[1] > 10.0  # the brake pressure built up, so the replay covers a changing state
+    slave.freeFMUState(state)
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_restoring_an_earlier_fmu_state_leaves_the_error_state(vehicle3):
+    # The shared core's rule for both versions: in the error state the FMU-state functions stay
+    # allowed, and restoring a state taken before the error brings the instance back.
+    slave, refs, messages = vehicle3
+    _start(slave, messages)
+    state = slave.getFMUState()
+    with pytest.raises(FMICallException):
+        slave.setFloat64([refs["vx"]], [0.0])  # an output
+    with pytest.raises(FMICallException):
+        slave.doStep(0.0, 1e-3)
+    assert "not allowed in state error" in messages[-1][1]
+    slave.setFMUState(state)
+    slave.doStep(0.0, 1e-3)
+    assert slave.getFloat64([refs["time"]]) == [pytest.approx(1e-3, abs=1e-15)]
     slave.freeFMUState(state)
     slave.terminate()
     slave.freeInstance()

@@ -39,7 +39,7 @@ from roadmu.fmi.c_variables import c_variables_header
 from roadmu.fmi.fmu_documentation import documentation_files
 from roadmu.fmi.interface import Interface, load_interface
 from roadmu.fmi.model_description import CoSimulationCapabilities, content_guid, model_description_xml
-from roadmu.fmi.model_description_fmi3 import build_description_xml, model_description_fmi3_xml
+from roadmu.fmi.model_description_fmi3 import build_description_xml
 
 COMMON_DIR = Path(__file__).resolve().parent / "c_runtime"
 FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"  # FMI 2 and FMI 3 headers
@@ -128,7 +128,7 @@ def _compile(compiler: str, flags: Sequence[str], work: Path, sources: list[str]
 def _model_description(interface: Interface, guid: str, layer: FmiLayer, source_names: list[str]) -> bytes:
     if layer is FMI3:
         capabilities = CoSimulationCapabilities(log_categories=LOG_CATEGORIES)
-        return model_description_fmi3_xml(interface, instantiation_token=guid, capabilities=capabilities)
+        return model_description_xml(interface, guid=guid, capabilities=capabilities, fmi_version="3.0")
     capabilities = CoSimulationCapabilities(source_files=tuple(source_names), log_categories=LOG_CATEGORIES)
     return model_description_xml(interface, guid=guid, capabilities=capabilities)
 

@@ -1,4 +1,6 @@
-"""Write an FMI 3.0 Co-Simulation modelDescription.xml from the same :class:`Interface` as FMI 2.
+"""The FMI 3.0 layout of a Co-Simulation modelDescription.xml, from the same :class:`Interface` as
+FMI 2 (written by :func:`roadmu.fmi.model_description.model_description_xml` with
+``fmi_version="3.0"``), and the ``buildDescription.xml`` of the C FMUs.
 
 The FMI 3 variant of a C FMU declares exactly the variables of its FMI 2 variant (same names,
 value references, units, start values, min/max, descriptions), typed the FMI 3 way: ``Real``
@@ -11,7 +13,13 @@ stays ``Boolean``. Choices where FMI 3 leaves room:
 - ``hasEventMode``, ``providesIntermediateUpdate`` and ``canReturnEarlyAfterIntermediateUpdate``
   are false: the C runtime steps in Step Mode only (fmi3_cosim.c);
 - the ``instantiationToken`` is the content hash of the FMU's sources, like the FMI 2 ``guid``
-  (the FMI 3 sources differ in the runtime file, so the two tokens differ).
+  (the FMI 3 sources differ in the runtime file, so the two tokens differ);
+- ModelStructure lists every output with the same ``dependencies`` as the FMI 2 variant (as
+  value references, where FMI 2 gives indices; ``""`` = fed through from no input, it
+  changes only in fmi3DoStep), and every ``initial = calculated`` variable as an InitialUnknown
+  without ``dependencies`` (may depend on every known: model_initialize is not visible here).
+
+The parts both versions share are in :mod:`roadmu.fmi.model_description_common`.
 """
 
 from __future__ import annotations
@@ -19,13 +27,18 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 from roadmu.fmi.interface import Interface, Variable
-from roadmu.fmi.model_description import GENERATION_TOOL, CoSimulationCapabilities, _format_value
-from roadmu.fmi.units import UNITS
+from roadmu.fmi.model_description_common import (
+    CoSimulationCapabilities,
+    FmiLayout,
+    dependencies,
+    flag,
+    to_bytes,
+    value_attributes,
+    variable_attributes,
+)
 
 # interface.toml type -> FMI 3 element name
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
-
-
 TIME_NAME = "time"
 
 
@@ -51,24 +64,7 @@ def _time_variable(parent: ET.Element, interface: Interface) -> None:
 
 
 def _variable(parent: ET.Element, variable: Variable) -> None:
-    attributes = {
-        "name": variable.name,
-        "valueReference": str(variable.value_reference),
-        "description": variable.description,
-        "causality": variable.causality,
-        "variability": variable.variability,
-    }
-    if variable.initial is not None:
-        attributes["initial"] = variable.initial
-    if variable.type == "Real" and variable.unit is not None:
-        attributes["unit"] = variable.unit
-    if variable.type != "Boolean":
-        if variable.min is not None:
-            attributes["min"] = _format_value(variable.min if variable.type == "Real" else int(variable.min))
-        if variable.max is not None:
-            attributes["max"] = _format_value(variable.max if variable.type == "Real" else int(variable.max))
-    if variable.start is not None and variable.initial != "calculated":
-        attributes["start"] = _format_value(variable.start)
+    attributes = variable_attributes(variable) | value_attributes(variable)
     ET.SubElement(parent, FMI3_TYPES[variable.type], attributes)
 
 
@@ -80,14 +76,14 @@ def _cosimulation(root: ET.Element, model_identifier: str, capabilities: CoSimul
             "modelIdentifier": model_identifier,
             "needsExecutionTool": "false",
             "canBeInstantiatedOnlyOncePerProcess": "false",
-            "canGetAndSetFMUState": str(capabilities.can_get_and_set_fmu_state).lower(),
-            "canSerializeFMUState": str(capabilities.can_serialize_fmu_state).lower(),
+            "canGetAndSetFMUState": flag(capabilities.can_get_and_set_fmu_state),
+            "canSerializeFMUState": flag(capabilities.can_serialize_fmu_state),
             "providesDirectionalDerivatives": "false",
             "providesAdjointDerivatives": "false",
             "providesPerElementDependencies": "false",
-            "canHandleVariableCommunicationStepSize": str(
+            "canHandleVariableCommunicationStepSize": flag(
                 capabilities.can_handle_variable_communication_step_size
-            ).lower(),
+            ),
             "hasEventMode": "false",
             "providesIntermediateUpdate": "false",
             "canReturnEarlyAfterIntermediateUpdate": "false",
@@ -96,66 +92,46 @@ def _cosimulation(root: ET.Element, model_identifier: str, capabilities: CoSimul
     )
 
 
-def _unit_definitions(root: ET.Element, interface: Interface) -> None:
-    used = sorted({v.unit for v in interface.variables if v.type == "Real" and v.unit is not None} | {"s"})
-    definitions = ET.SubElement(root, "UnitDefinitions")
-    for unit in used:
-        element = ET.SubElement(definitions, "Unit", {"name": unit})
-        ET.SubElement(element, "BaseUnit", {key: _format_value(value) for key, value in UNITS[unit].items()})
+def _value_reference(variable: Variable) -> int:
+    return variable.value_reference
 
 
-def model_description_fmi3_xml(
-    interface: Interface,
-    instantiation_token: str,
-    model_identifier: str | None = None,
-    capabilities: CoSimulationCapabilities | None = None,
-    generation_date: str = "2026-01-01T00:00:00Z",
-) -> bytes:
-    """Return the FMI 3.0 modelDescription.xml bytes for ``interface`` (Co-Simulation only).
-
-    ``generation_date`` is fixed by default so the file is byte-identical between builds.
-    """
-    capabilities = capabilities or CoSimulationCapabilities()
-    root = ET.Element(
-        "fmiModelDescription",
-        {
-            "fmiVersion": "3.0",
-            "modelName": interface.name,
-            "instantiationToken": instantiation_token,
-            "description": interface.description,
-            "generationTool": GENERATION_TOOL,
-            "generationDateAndTime": generation_date,
-            "variableNamingConvention": "flat",
-        },
-    )
-    _cosimulation(root, model_identifier or interface.name, capabilities)
-    _unit_definitions(root, interface)
-    if capabilities.log_categories:
-        categories = ET.SubElement(root, "LogCategories")
-        for name, description in capabilities.log_categories:
-            ET.SubElement(categories, "Category", {"name": name, "description": description})
-    ET.SubElement(
-        root,
-        "DefaultExperiment",
-        {
-            "startTime": _format_value(interface.start_time),
-            "stopTime": _format_value(interface.stop_time),
-            "stepSize": _format_value(interface.step_size),
-        },
-    )
-    variables = ET.SubElement(root, "ModelVariables")
-    _time_variable(variables, interface)
-    for variable in interface.variables:
-        _variable(variables, variable)
-    structure = ET.SubElement(root, "ModelStructure")
+def _model_structure(structure: ET.Element, interface: Interface) -> None:
     for variable in interface.variables:
         if variable.causality == "output":
-            ET.SubElement(structure, "Output", {"valueReference": str(variable.value_reference)})
+            ET.SubElement(
+                structure,
+                "Output",
+                {
+                    "valueReference": str(variable.value_reference),
+                    "dependencies": dependencies(interface, variable, _value_reference),
+                },
+            )
     for variable in interface.variables:
         if variable.initial == "calculated":
             ET.SubElement(structure, "InitialUnknown", {"valueReference": str(variable.value_reference)})
-    ET.indent(root)
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True) + b"\n"
+
+
+def _variables(parent: ET.Element, interface: Interface) -> None:
+    _time_variable(parent, interface)
+    for variable in interface.variables:
+        _variable(parent, variable)
+
+
+def _units(interface: Interface) -> list[str]:
+    real_units = [v.unit for v in interface.variables if v.type == "Real" and v.unit is not None]
+    return [*real_units, "s"]  # s: the unit of the independent variable time
+
+
+FMI3_LAYOUT = FmiLayout(
+    fmi_version="3.0",
+    token_attribute="instantiationToken",
+    root_attributes={},
+    cosimulation=_cosimulation,
+    units=_units,
+    variables=_variables,
+    model_structure=_model_structure,
+)
 
 
 def build_description_xml(model_identifier: str, source_files: tuple[str, ...]) -> bytes:
@@ -169,5 +145,4 @@ def build_description_xml(model_identifier: str, source_files: tuple[str, ...]) 
         ET.SubElement(file_set, "SourceFile", {"name": name})
     ET.SubElement(file_set, "IncludeDirectory", {"name": "."})
     ET.SubElement(configuration, "Library", {"name": "m"})
-    ET.indent(root)
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True) + b"\n"
+    return to_bytes(root)
