@@ -216,21 +216,12 @@ def run(args: argparse.Namespace) -> int:
     input_sets = (4, 5, 6) if args.input_set == "all" else (int(args.input_set),)
     foreign, _ = foreign_vehicle(args.parser, args)  # checks the map before any run
     vehicle = foreign or args.vehicle_dynamics
-    if foreign is not None and args.suite != "catalogue":
-        print("roadmu evaluate: error: --vehicle-fmu runs the catalogue only (the foreign suite sets "
-              "VehicleDynamics' own car parameters)", file=sys.stderr)  # fmt: skip
+    default_model_based = args.fmu.parent / MODEL_BASED_FMU_NAME
+    args.model_based = None if args.no_model_based else (args.model_based or default_model_based)
+    misuse = _misuse(args, vehicle, foreign)
+    if misuse is not None:
+        print(f"roadmu evaluate: error: {misuse}", file=sys.stderr)
         return 2
-    model_based = (
-        None if args.no_model_based else (args.model_based or args.fmu.parent / MODEL_BASED_FMU_NAME)
-    )
-    args.model_based = model_based
-    for fmu in (vehicle, args.fmu, *([model_based] if model_based else [])):
-        if not default_fmu(fmu).exists():
-            print(
-                f"roadmu evaluate: error: {fmu} not found; build the FMUs with: python build.py",
-                file=sys.stderr,
-            )
-            return 2
     if args.suite == "foreign":
         outcome = run_foreign(args, input_sets)
         if isinstance(outcome, int):
@@ -239,75 +230,35 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {path}")
         print(f"evaluate: foreign suite in {time.perf_counter() - started:.1f} s wall time")
         return 0
-    if args.suite == "all" and args.scenarios is not None:
-        print(
-            "roadmu evaluate: error: --scenarios picks runs of one suite; use --suite catalogue or foreign",
-            file=sys.stderr,
-        )
-        return 2
     try:
         names = selected_scenarios(args.scenarios)
     except UnknownScenarioError as error:
         print(f"roadmu evaluate: error: {error}", file=sys.stderr)
         return 2
-    stale = fmu_info.stale_weights(args.fmu, WEIGHTS_DIR)
-    if stale:
-        print(
-            f"note: {args.fmu} ships other weights than {WEIGHTS_DIR} ({', '.join(stale)}): an old build? "
-            "Rebuild with: python build.py"
-        )
-    references = (model_based_variant(model_based),) if model_based else ()
-    setup = RunSetup(
-        vehicle,
-        args.fmu,
-        input_sets,
-        vehicle_signals=args.signals if foreign else None,
-        references=references,
-    )
-    estimators = tuple(e.key for e in setup.estimators)
+    _note_stale_weights(args.fmu)
+    references = (model_based_variant(args.model_based),) if args.model_based else ()
+    signals = args.signals if foreign else None
+    setup = RunSetup(vehicle, args.fmu, input_sets, vehicle_signals=signals, references=references)
     try:
         records = run_scenarios(setup, names, jobs=args.jobs)
     except BatchError as error:
         print(f"roadmu evaluate: {error}", file=sys.stderr)
         return 1
     simulated = time.perf_counter() - started
+    estimators = tuple(e.key for e in setup.estimators)
     evaluation = evaluate_records([get_scenario(n) for n in names], records, estimators)
     args.out.mkdir(parents=True, exist_ok=True)
     figures = write_figures(evaluation, records, args.out)
     written = write_tables(evaluation, args.out)
-    card = fmu_info.model_card(args.fmu) or {}
-    paper = load_paper_results()
     wall_time = time.perf_counter() - started
-    context = ReportContext(
-        vehicle_fmu=vehicle,
-        estimator_fmu=args.fmu,
-        step=setup.step,
-        figures=figures,
-        wall_time=wall_time,
-        weights_status=card.get("status"),
-        weights_summary=card.get("summary"),
-        weight_hashes=fmu_info.weight_hashes(args.fmu),
-    )
-    report = write_report(evaluation, paper, context, args.out / "report.md")
+    context = _report_context(vehicle, args.fmu, setup.step, figures, wall_time)
+    report = write_report(evaluation, load_paper_results(), context, args.out / "report.md")
     if args.suite == "all":
         outcome = run_foreign(args, input_sets)
         if isinstance(outcome, int):
             return outcome
-        section, foreign_files = outcome
-        written += foreign_files
-        text = report.read_text()
-        head, marker, tail = text.partition("\n## Figures")  # the section goes before the figures
-        report.write_text(head.rstrip() + "\n\n" + section + "\n" + marker + tail)
-
-    for n in estimators:
-        print(f"{label(n)}: outliers [%] per run (all wheels), paper, MAE, time to band [s]")
-        for row in outlier_rows(evaluation, n, paper):
-            print(
-                f"  {row['run']:15s} {row['all wheels']:>30s}  paper {row['paper']:>22s}  MAE {row['MAE']}"
-                f"  time to band (stays / first) {row['time to band: stays / first']}"
-            )
-    for check in target_checks(evaluation, paper):
-        print(f"{'met   ' if check.met else 'MISSED'} {check.target}: {check.measured}")
+        written += _insert_foreign(report, *outcome)
+    print_scores(evaluation)
     for path in (*written, report):
         print(f"wrote {path}")
     print(f"wrote {len(figures)} figures to {args.out / 'figures'}")
@@ -316,3 +267,64 @@ def run(args: argparse.Namespace) -> int:
         f"({simulated:.1f} s co-simulation, {setup.step * 1e3:g} ms steps, {args.jobs} worker processes)"
     )
     return 0
+
+
+def _misuse(args: argparse.Namespace, vehicle: Path, foreign: Path | None) -> str | None:
+    """What is wrong with the command line (exit 2), or None."""
+    if foreign is not None and args.suite != "catalogue":
+        return "--vehicle-fmu runs the catalogue only (the foreign suite sets VehicleDynamics' own car parameters)"
+    for fmu in (vehicle, args.fmu, *([args.model_based] if args.model_based else [])):
+        if not default_fmu(fmu).exists():
+            return f"{fmu} not found; build the FMUs with: python build.py"
+    if args.suite == "all" and args.scenarios is not None:
+        return "--scenarios picks runs of one suite; use --suite catalogue or foreign"
+    return None
+
+
+def _note_stale_weights(fmu: Path) -> None:
+    """Say so when ``fmu`` ships other weights than the repository's (an old build)."""
+    stale = fmu_info.stale_weights(fmu, WEIGHTS_DIR)
+    if stale:
+        print(
+            f"note: {fmu} ships other weights than {WEIGHTS_DIR} ({', '.join(stale)}): an old build? "
+            "Rebuild with: python build.py"
+        )
+
+
+def _report_context(
+    vehicle: Path, fmu: Path, step: float, figures: dict[str, str], wall_time: float
+) -> ReportContext:
+    """What the report states about the run: the FMUs, step [s], figures, wall time [s], weights."""
+    card = fmu_info.model_card(fmu) or {}
+    return ReportContext(
+        vehicle_fmu=vehicle,
+        estimator_fmu=fmu,
+        step=step,
+        figures=figures,
+        wall_time=wall_time,
+        weights_status=card.get("status"),
+        weights_summary=card.get("summary"),
+        weight_hashes=fmu_info.weight_hashes(fmu),
+    )
+
+
+def _insert_foreign(report: Path, section: str, files: list[Path]) -> list[Path]:
+    """Put the foreign suite's section into the report, before its figures; return its files."""
+    text = report.read_text()
+    head, marker, tail = text.partition("\n## Figures")
+    report.write_text(head.rstrip() + "\n\n" + section + "\n" + marker + tail)
+    return files
+
+
+def print_scores(evaluation: Evaluation) -> None:
+    """Each estimator's outliers, MAE and time to band per run beside the paper's, and the targets."""
+    paper = load_paper_results()
+    for n in evaluation.estimators:
+        print(f"{label(n)}: outliers [%] per run (all wheels), paper, MAE, time to band [s]")
+        for row in outlier_rows(evaluation, n, paper):
+            print(
+                f"  {row['run']:15s} {row['all wheels']:>30s}  paper {row['paper']:>22s}  MAE {row['MAE']}"
+                f"  time to band (stays / first) {row['time to band: stays / first']}"
+            )
+    for check in target_checks(evaluation, paper):
+        print(f"{'met   ' if check.met else 'MISSED'} {check.target}: {check.measured}")
