@@ -135,67 +135,17 @@ class InputGuard:
         self, t: float, vx: float, omega: list[float], pressure: list[float], mass: float
     ) -> CheckedSample:
         """Check one raw sample taken at time ``t`` [s]; vx [m/s], omega [rad/s], pressure [bar], mass [kg]."""
-        lim = self.limits
-        code = 0
         problems: list[str] = []
-        vehicle_ok = True
-
-        if not math.isfinite(vx):
-            code |= NONFINITE
-            problems.append(f"vx = {vx}")
-        elif vx < -lim.speed_tolerance:
-            code |= NEGATIVE_SPEED
-            problems.append(f"vx = {vx:g} m/s")
-        elif vx > lim.speed_max:
-            code |= ABSURD_SPEED
-            problems.append(f"vx = {vx:g} m/s")
-        if code:
-            vehicle_ok = False
-            vx = self.last_vx
-        else:
-            self.last_vx = vx
-
-        if not (math.isfinite(mass) and 0.0 < mass <= lim.mass_max):
-            code |= BAD_MASS | (0 if math.isfinite(mass) else NONFINITE)
-            problems.append(f"mass = {mass:g} kg")
-            vehicle_ok = False
-            mass = self.last_mass
-        else:
-            self.last_mass = mass
-
+        vx, code = self._vehicle_speed(vx, problems)
+        mass, mass_code = self._mass(mass, problems)
+        vehicle_ok = not (code or mass_code)
+        code |= mass_code
         omega_out = [0.0] * 4
         pressure_out = [0.0] * 4
         wheel_ok = [vehicle_ok] * 4
-        radius = lim.wheel_radius
         for i in range(4):
-            w = omega[i]
-            wheel_code = 0
-            if not math.isfinite(w):
-                wheel_code = NONFINITE
-            elif w * radius < -lim.speed_tolerance:
-                wheel_code = NEGATIVE_SPEED
-            elif w * radius > lim.speed_max:
-                wheel_code = ABSURD_SPEED
-            if wheel_code:
-                problems.append(f"omega_{WHEELS[i]} = {w:g} rad/s")
-                w = self.last_omega[i]
-            else:
-                self.last_omega[i] = w
-
-            p = pressure[i]
-            pressure_code = 0
-            if not math.isfinite(p):
-                pressure_code = NONFINITE
-            elif p < -lim.pressure_tolerance:
-                pressure_code = NEGATIVE_PRESSURE
-            elif p > lim.pressure_max:
-                pressure_code = ABSURD_PRESSURE
-            if pressure_code:
-                problems.append(f"p_{WHEELS[i]} = {p:g} bar")
-                p = self.last_pressure[i]
-            else:
-                self.last_pressure[i] = p
-
+            w, wheel_code = self._wheel_speed(i, omega[i], problems)
+            p, pressure_code = self._pressure(i, pressure[i], problems)
             if self._stuck(i, t, vx, w, p, wheel_code == 0 and vehicle_ok):
                 wheel_code |= STUCK_WHEEL
                 problems.append(f"omega_{WHEELS[i]} stuck at zero at vx = {vx:g} m/s")
@@ -205,6 +155,48 @@ class InputGuard:
             omega_out[i] = w
             pressure_out[i] = p
         return CheckedSample(vx, omega_out, pressure_out, mass, wheel_ok, code, problems)
+
+    def _vehicle_speed(self, vx: float, problems: list[str]) -> tuple[float, int]:
+        """(vx to use [m/s], fault bits): a rejected vx is replaced by the last accepted one."""
+        lim = self.limits
+        code = _range_fault(vx, 1.0, -lim.speed_tolerance, lim.speed_max, NEGATIVE_SPEED, ABSURD_SPEED)
+        if not code:
+            self.last_vx = vx
+            return vx, 0
+        problems.append(f"vx = {vx}" if code == NONFINITE else f"vx = {vx:g} m/s")
+        return self.last_vx, code
+
+    def _mass(self, mass: float, problems: list[str]) -> tuple[float, int]:
+        """(mass to use [kg], fault bits): a rejected mass is replaced by the last accepted one."""
+        if math.isfinite(mass) and 0.0 < mass <= self.limits.mass_max:
+            self.last_mass = mass
+            return mass, 0
+        problems.append(f"mass = {mass:g} kg")
+        return self.last_mass, BAD_MASS | (0 if math.isfinite(mass) else NONFINITE)
+
+    def _wheel_speed(self, i: int, omega: float, problems: list[str]) -> tuple[float, int]:
+        """(omega to use [rad/s], fault bits) of wheel ``i``, judged by its circumferential speed."""
+        lim = self.limits
+        code = _range_fault(
+            omega, lim.wheel_radius, -lim.speed_tolerance, lim.speed_max, NEGATIVE_SPEED, ABSURD_SPEED
+        )
+        if not code:
+            self.last_omega[i] = omega
+            return omega, 0
+        problems.append(f"omega_{WHEELS[i]} = {omega:g} rad/s")
+        return self.last_omega[i], code
+
+    def _pressure(self, i: int, pressure: float, problems: list[str]) -> tuple[float, int]:
+        """(brake pressure to use [bar], fault bits) of wheel ``i``."""
+        lim = self.limits
+        code = _range_fault(
+            pressure, 1.0, -lim.pressure_tolerance, lim.pressure_max, NEGATIVE_PRESSURE, ABSURD_PRESSURE
+        )
+        if not code:
+            self.last_pressure[i] = pressure
+            return pressure, 0
+        problems.append(f"p_{WHEELS[i]} = {pressure:g} bar")
+        return self.last_pressure[i], code
 
     def _stuck(self, i: int, t: float, vx: float, omega: float, pressure: float, trusted: bool) -> bool:
         lim = self.limits
@@ -222,3 +214,15 @@ class InputGuard:
         else:
             self.suspect_since[i] = math.nan
         return False
+
+
+def _range_fault(value: float, scale: float, low: float, high: float, low_code: int, high_code: int) -> int:
+    """The fault bit of ``value``: NONFINITE, ``low_code`` if ``value * scale < low``, ``high_code``
+    if it is above ``high``, else 0."""
+    if not math.isfinite(value):
+        return NONFINITE
+    if value * scale < low:
+        return low_code
+    if value * scale > high:
+        return high_code
+    return 0
