@@ -1,4 +1,5 @@
-/* Input plausibility checks, statement for statement as inputs.py (InputGuard.check, _stuck). */
+/* Input plausibility checks, statement for statement as inputs.py (InputGuard.check and its per-signal
+ * checks, _range_fault, _stuck). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -64,71 +65,89 @@ static int is_stuck(GuardState *state, int i, double t, double vx, double omega,
     return 0;
 }
 
+/* The fault bit of value: NONFINITE, low_code if value * scale < low, high_code if above high, else 0. */
+static int range_fault(double value, double scale, double low, double high, int low_code, int high_code)
+{
+    if (!isfinite(value)) return FAULT_NONFINITE;
+    if (value * scale < low) return low_code;
+    if (value * scale > high) return high_code;
+    return 0;
+}
+
+/* Each check below returns its fault bits and replaces a rejected value by the last accepted one. */
+static int check_vehicle_speed(GuardState *state, double *vx, CheckedSample *out)
+{
+    char value[32];
+    int code = range_fault(*vx, 1.0, -SPEED_TOLERANCE, SPEED_MAX, FAULT_NEGATIVE_SPEED, FAULT_ABSURD_SPEED);
+    if (!code) {
+        state->last_vx = *vx;
+        return 0;
+    }
+    if (code == FAULT_NONFINITE)
+        add_problem(out, "%s = %s%s", "vx", format_g(*vx, value, sizeof value), "");
+    else
+        add_problem(out, "%s = %s %s", "vx", format_g(*vx, value, sizeof value), "m/s");
+    *vx = state->last_vx;
+    return code;
+}
+
+static int check_mass(GuardState *state, double *mass, CheckedSample *out)
+{
+    char value[32];
+    int code = FAULT_BAD_MASS | (isfinite(*mass) ? 0 : FAULT_NONFINITE);
+    if (isfinite(*mass) && 0.0 < *mass && *mass <= MASS_MAX) {
+        state->last_mass = *mass;
+        return 0;
+    }
+    add_problem(out, "%s = %s %s", "mass", format_g(*mass, value, sizeof value), "kg");
+    *mass = state->last_mass;
+    return code;
+}
+
+static int check_wheel_speed(GuardState *state, const GuardLimits *limits, int i, double *w, CheckedSample *out)
+{
+    char value[32], name[16];
+    int code = range_fault(*w, limits->wheel_radius, -SPEED_TOLERANCE, SPEED_MAX, FAULT_NEGATIVE_SPEED,
+                           FAULT_ABSURD_SPEED);
+    if (!code) {
+        state->last_omega[i] = *w;
+        return 0;
+    }
+    snprintf(name, sizeof name, "omega_%s", WHEEL_NAMES[i]);
+    add_problem(out, "%s = %s %s", name, format_g(*w, value, sizeof value), "rad/s");
+    *w = state->last_omega[i];
+    return code;
+}
+
+static int check_pressure(GuardState *state, const GuardLimits *limits, int i, double *p, CheckedSample *out)
+{
+    char value[32], name[16];
+    int code = range_fault(*p, 1.0, -PRESSURE_TOLERANCE, limits->pressure_max, FAULT_NEGATIVE_PRESSURE,
+                           FAULT_ABSURD_PRESSURE);
+    if (!code) {
+        state->last_pressure[i] = *p;
+        return 0;
+    }
+    snprintf(name, sizeof name, "p_%s", WHEEL_NAMES[i]);
+    add_problem(out, "%s = %s %s", name, format_g(*p, value, sizeof value), "bar");
+    *p = state->last_pressure[i];
+    return code;
+}
+
 void guard_check(GuardState *state, const GuardLimits *limits, double t, double vx, const double omega[N_WHEELS],
                  const double pressure[N_WHEELS], double mass, CheckedSample *out)
 {
-    const double radius = limits->wheel_radius;
     char value[32], name[16];
-    int code = 0, vehicle_ok = 1, i;
+    int code, mass_code, vehicle_ok, i;
     out->problems[0] = '\0';
-
-    if (!isfinite(vx)) {
-        code |= FAULT_NONFINITE;
-        add_problem(out, "%s = %s%s", "vx", format_g(vx, value, sizeof value), "");
-    } else if (vx < -SPEED_TOLERANCE) {
-        code |= FAULT_NEGATIVE_SPEED;
-        add_problem(out, "%s = %s %s", "vx", format_g(vx, value, sizeof value), "m/s");
-    } else if (vx > SPEED_MAX) {
-        code |= FAULT_ABSURD_SPEED;
-        add_problem(out, "%s = %s %s", "vx", format_g(vx, value, sizeof value), "m/s");
-    }
-    if (code) {
-        vehicle_ok = 0;
-        vx = state->last_vx;
-    } else {
-        state->last_vx = vx;
-    }
-
-    if (!(isfinite(mass) && 0.0 < mass && mass <= MASS_MAX)) {
-        code |= FAULT_BAD_MASS | (isfinite(mass) ? 0 : FAULT_NONFINITE);
-        add_problem(out, "%s = %s %s", "mass", format_g(mass, value, sizeof value), "kg");
-        vehicle_ok = 0;
-        mass = state->last_mass;
-    } else {
-        state->last_mass = mass;
-    }
-
+    code = check_vehicle_speed(state, &vx, out);
+    mass_code = check_mass(state, &mass, out);
+    vehicle_ok = !code && !mass_code;
+    code |= mass_code;
     for (i = 0; i < N_WHEELS; i++) {
         double w = omega[i], p = pressure[i];
-        int wheel_code = 0, pressure_code = 0;
-        if (!isfinite(w))
-            wheel_code = FAULT_NONFINITE;
-        else if (w * radius < -SPEED_TOLERANCE)
-            wheel_code = FAULT_NEGATIVE_SPEED;
-        else if (w * radius > SPEED_MAX)
-            wheel_code = FAULT_ABSURD_SPEED;
-        if (wheel_code) {
-            snprintf(name, sizeof name, "omega_%s", WHEEL_NAMES[i]);
-            add_problem(out, "%s = %s %s", name, format_g(w, value, sizeof value), "rad/s");
-            w = state->last_omega[i];
-        } else {
-            state->last_omega[i] = w;
-        }
-
-        if (!isfinite(p))
-            pressure_code = FAULT_NONFINITE;
-        else if (p < -PRESSURE_TOLERANCE)
-            pressure_code = FAULT_NEGATIVE_PRESSURE;
-        else if (p > limits->pressure_max)
-            pressure_code = FAULT_ABSURD_PRESSURE;
-        if (pressure_code) {
-            snprintf(name, sizeof name, "p_%s", WHEEL_NAMES[i]);
-            add_problem(out, "%s = %s %s", name, format_g(p, value, sizeof value), "bar");
-            p = state->last_pressure[i];
-        } else {
-            state->last_pressure[i] = p;
-        }
-
+        int wheel_code = check_wheel_speed(state, limits, i, &w, out);
+        int pressure_code = check_pressure(state, limits, i, &p, out);
         if (is_stuck(state, i, t, vx, w, p, wheel_code == 0 && vehicle_ok, limits)) {
             wheel_code |= FAULT_STUCK_WHEEL;
             snprintf(name, sizeof name, "omega_%s", WHEEL_NAMES[i]);
