@@ -148,59 +148,65 @@ def run_scenarios(
     durations = {name: suite_scenario(setup.suite, name).duration for name in names}
     parts = _partition(durations, max(1, min(jobs or default_jobs(), len(names))))
     with tempfile.TemporaryDirectory(prefix="roadmu-batch-") as tmp:
-        workers = []
-        for part in parts:
-            spec = {
-                "vehicle_fmu": str(Path(setup.vehicle_fmu).resolve()),
-                "estimators": [
-                    {
-                        "instance": e.instance,
-                        "fmu": str(Path(e.fmu).resolve()),
-                        "parameters": dict(e.parameters),
-                    }
-                    for e in setup.estimators
-                ],
-                "step": setup.step,
-                "decimation": setup.decimation,
-                "suite": setup.suite,
-                "vehicle_signals": str(setup.vehicle_signals) if setup.vehicle_signals else None,
-                "names": part,
-            }
-            workers.append(
-                subprocess.Popen(
-                    [sys.executable, "-m", "roadmu.batch", json.dumps(spec), tmp],
-                    stdout=subprocess.PIPE,
-                    stderr=subprocess.PIPE,
-                    text=True,
-                )
+        workers = [
+            subprocess.Popen(
+                [sys.executable, "-m", "roadmu.batch", json.dumps(_worker_spec(setup, part)), tmp],
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
             )
-        bar = tqdm(
-            total=sum(durations.values()),
-            unit="s",
-            desc="co-simulating",
-            disable=not progress,
-            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed}]",
-        )
-        lock = threading.Lock()
-        errors: list[str] = []
-
-        def follow(worker: subprocess.Popen) -> None:
-            for line in worker.stdout:
-                with lock:
-                    bar.update(durations.get(line.strip(), 0.0))
-            stderr = worker.stderr.read()
-            if worker.wait() != 0:
-                errors.append(stderr.strip()[-6000:] or f"worker exited with {worker.returncode}")
-
-        threads = [threading.Thread(target=follow, args=(w,)) for w in workers]
-        for thread in threads:
-            thread.start()
-        for thread in threads:
-            thread.join()
-        bar.close()
+            for part in parts
+        ]
+        errors = _follow(workers, durations, progress)
         if errors:
             raise BatchError("a co-simulation worker failed:\n" + "\n".join(errors))
         return {name: np.load(Path(tmp) / f"{name}.npy", allow_pickle=False) for name in names}
+
+
+def _worker_spec(setup: RunSetup, names: list[str]) -> dict:
+    """What one worker runs (``_worker``'s argument), as plain JSON data."""
+    return {
+        "vehicle_fmu": str(Path(setup.vehicle_fmu).resolve()),
+        "estimators": [
+            {"instance": e.instance, "fmu": str(Path(e.fmu).resolve()), "parameters": dict(e.parameters)}
+            for e in setup.estimators
+        ],
+        "step": setup.step,
+        "decimation": setup.decimation,
+        "suite": setup.suite,
+        "vehicle_signals": str(setup.vehicle_signals) if setup.vehicle_signals else None,
+        "names": names,
+    }
+
+
+def _follow(workers: list[subprocess.Popen], durations: dict[str, float], progress: bool) -> list[str]:
+    """Wait for every worker, advancing one tqdm bar of simulated seconds [s] by each run a worker
+    reports done; return the error output of every worker that failed."""
+    bar = tqdm(
+        total=sum(durations.values()),
+        unit="s",
+        desc="co-simulating",
+        disable=not progress,
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed}]",
+    )
+    lock = threading.Lock()
+    errors: list[str] = []
+
+    def follow(worker: subprocess.Popen) -> None:
+        for line in worker.stdout:
+            with lock:
+                bar.update(durations.get(line.strip(), 0.0))
+        stderr = worker.stderr.read()
+        if worker.wait() != 0:
+            errors.append(stderr.strip()[-6000:] or f"worker exited with {worker.returncode}")
+
+    threads = [threading.Thread(target=follow, args=(w,)) for w in workers]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    bar.close()
+    return errors
 
 
 class BatchError(RuntimeError):
