@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from roadmu import paths
 from roadmu.commands.arguments import (
     add_vehicle_fmu_options,
@@ -17,7 +19,7 @@ from roadmu.commands.arguments import (
 from roadmu.cosim import Component, CoSimulation, FmiError, write_csv
 from roadmu.plots import estimates_from_result, save_run_plot
 from roadmu.scenarios import UnknownScenarioError, get_scenario, load_catalogue
-from roadmu.scenarios.catalogue import vehicle_default
+from roadmu.scenarios.catalogue import Scenario, vehicle_default
 from roadmu.signal_adapter import constant_signals
 from roadmu.signal_map import SignalMapError
 from roadmu.summary import format_summary, summarise
@@ -78,28 +80,19 @@ def run(args: argparse.Namespace) -> int:
     if args.list:
         print(list_scenarios())
         return 0
-    if not args.scenario:
-        print(
-            "roadmu simulate: error: give a scenario name; known scenarios:\n" + list_scenarios(),
-            file=sys.stderr,
-        )
-        return 2
-    try:
-        scenario = get_scenario(args.scenario)
-    except UnknownScenarioError as error:
-        print(f"roadmu simulate: error: {error}", file=sys.stderr)
+    scenario = _chosen_scenario(args.scenario)
+    if scenario is None:
         return 2
     foreign, signal_map = foreign_vehicle(args.parser, args)
     vehicle = foreign or default_fmu(args.vehicle_dynamics)
     estimator = _estimator_path(args)
-    for fmu in (vehicle, estimator):
-        if fmu is not None and not Path(fmu).exists():
-            print(
-                f"roadmu simulate: error: {fmu} not found; build the FMUs first with `python build.py`",
-                file=sys.stderr,
-            )
-            return 1
-
+    missing = [fmu for fmu in (vehicle, estimator) if fmu is not None and not Path(fmu).exists()]
+    if missing:
+        print(
+            f"roadmu simulate: error: {missing[0]} not found; build the FMUs first with `python build.py`",
+            file=sys.stderr,
+        )
+        return 1
     components = [Component(vehicle, name="VehicleDynamics", signal_map=signal_map)]
     if estimator is not None:
         components.append(Component(estimator))
@@ -114,17 +107,7 @@ def run(args: argparse.Namespace) -> int:
     except SignalMapError as error:
         print(f"roadmu simulate: error: {error}", file=sys.stderr)
         return 2
-
-    csv_path = write_csv(result, args.out / f"{scenario.name}.csv")
-    radius = float(scenario.parameters.get("wheel_radius", vehicle_default("wheel_radius")))
-    png_path = save_run_plot(
-        result,
-        args.out / f"{scenario.name}.png",
-        estimates_from_result(result, label=Path(estimator).stem if estimator else ""),
-        title=f"{scenario.name} ({scenario.paper}): {scenario.road}, {scenario.speed_kmh:g} km/h",
-        wheel_radius=radius,
-    )
-
+    written = _write_run(result, scenario, estimator, args.out)
     print(f"{scenario.name}: {scenario.description}")
     print(
         f"road {scenario.road}; {scenario.duration:g} s at {args.step * 1e3:g} ms steps"
@@ -133,6 +116,35 @@ def run(args: argparse.Namespace) -> int:
     for name, inputs in unconnected.items():
         print(f"unconnected inputs of {name} (held at their start values): {', '.join(inputs)}")
     print(format_summary(summarise(result, scenario.brake_start)))
-    print(f"wrote {csv_path}")
-    print(f"wrote {png_path}")
+    for path in written:
+        print(f"wrote {path}")
     return 0
+
+
+def _chosen_scenario(name: str | None) -> Scenario | None:
+    """The catalogue scenario ``name``; None (after saying why on stderr) when there is none."""
+    if not name:
+        print(
+            "roadmu simulate: error: give a scenario name; known scenarios:\n" + list_scenarios(),
+            file=sys.stderr,
+        )
+        return None
+    try:
+        return get_scenario(name)
+    except UnknownScenarioError as error:
+        print(f"roadmu simulate: error: {error}", file=sys.stderr)
+        return None
+
+
+def _write_run(result: np.ndarray, scenario: Scenario, estimator: Path | None, out: Path) -> list[Path]:
+    """OUT/<scenario>.csv (every recorded signal) and OUT/<scenario>.png (the run's plot)."""
+    csv_path = write_csv(result, out / f"{scenario.name}.csv")
+    radius = float(scenario.parameters.get("wheel_radius", vehicle_default("wheel_radius")))
+    png_path = save_run_plot(
+        result,
+        out / f"{scenario.name}.png",
+        estimates_from_result(result, label=Path(estimator).stem if estimator else ""),
+        title=f"{scenario.name} ({scenario.paper}): {scenario.road}, {scenario.speed_kmh:g} km/h",
+        wheel_radius=radius,
+    )
+    return [csv_path, png_path]
