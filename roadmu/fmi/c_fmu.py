@@ -155,7 +155,6 @@ def build_c_fmu(
     sources = _collect_sources(model_dir, extra_sources, layer)
     generated = dict(generated or {})
     generated["variables.h"] = c_variables_header(interface)
-
     guid = content_guid(
         interface_path.read_bytes(),
         *(source.read_bytes() for source in sources),
@@ -168,29 +167,48 @@ def build_c_fmu(
         raise RuntimeError(f"{MINGW_GCC} not found: apt-get install gcc-mingw-w64-x86-64")
 
     with tempfile.TemporaryDirectory(prefix=f"roadmu-{name}-") as tmp:
-        work = Path(tmp)
-        for file_name, text in generated.items():
-            (work / file_name).write_text(text)
-        for header in layer.headers:
-            shutil.copy(FMI_HEADERS / header, work / header)
-        for source in sources:
-            shutil.copy(source, work / source.name)
-        files = {
-            "modelDescription.xml": _model_description(interface, guid, layer, source_names),
-            f"binaries/{layer.linux_dir}/{name}.so": _compile(
-                "gcc", CFLAGS, work, source_names, f"{name}.so"
-            ),
-        }
-        if mingw:
-            dll = _compile(mingw, WINDOWS_CFLAGS, work, source_names, f"{name}.dll")
-            files[f"binaries/{layer.windows_dir}/{name}.dll"] = dll
-        for path in sorted(work.iterdir()):
-            if path.suffix in (".c", ".h"):
-                files[f"sources/{path.name}"] = path.read_bytes()
-        files["sources/BUILD.txt"] = (
-            f"Compile with: gcc {' '.join(CFLAGS)} -I. {' '.join(source_names)} -o {name}.so -lm\n"
-        ).encode()
-        files["sources/buildDescription.xml"] = build_description_xml(name, tuple(source_names))
+        work = _stage(Path(tmp), generated, layer, sources)
+        files = {"modelDescription.xml": _model_description(interface, guid, layer, source_names)}
+        files.update(_binaries(work, name, layer, source_names, mingw))
+        files.update(_source_files(work, name, source_names))
         files.update(documentation_files(model_dir, name))
 
     return write_fmu_archive(Path(dest_dir) / f"{name}.fmu", files)
+
+
+def _stage(work: Path, generated: dict[str, str], layer: FmiLayer, sources: Sequence[Path]) -> Path:
+    """Write the generated files, the FMI headers and the sources into the build folder ``work``."""
+    for file_name, text in generated.items():
+        (work / file_name).write_text(text)
+    for header in layer.headers:
+        shutil.copy(FMI_HEADERS / header, work / header)
+    for source in sources:
+        shutil.copy(source, work / source.name)
+    return work
+
+
+def _binaries(
+    work: Path, name: str, layer: FmiLayer, source_names: list[str], mingw: str | None
+) -> dict[str, bytes]:
+    """The FMU's shared libraries by archive path: Linux always, Windows with the mingw-w64 compiler."""
+    files = {
+        f"binaries/{layer.linux_dir}/{name}.so": _compile("gcc", CFLAGS, work, source_names, f"{name}.so")
+    }
+    if mingw:
+        dll = _compile(mingw, WINDOWS_CFLAGS, work, source_names, f"{name}.dll")
+        files[f"binaries/{layer.windows_dir}/{name}.dll"] = dll
+    return files
+
+
+def _source_files(work: Path, name: str, source_names: list[str]) -> dict[str, bytes]:
+    """sources/: every C file and header as compiled, the compile line and buildDescription.xml."""
+    files = {
+        f"sources/{path.name}": path.read_bytes()
+        for path in sorted(work.iterdir())
+        if path.suffix in (".c", ".h")
+    }
+    files["sources/BUILD.txt"] = (
+        f"Compile with: gcc {' '.join(CFLAGS)} -I. {' '.join(source_names)} -o {name}.so -lm\n"
+    ).encode()
+    files["sources/buildDescription.xml"] = build_description_xml(name, tuple(source_names))
+    return files
