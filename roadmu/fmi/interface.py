@@ -156,6 +156,39 @@ def _expand_counts(entries: list[dict], path: Path) -> list[dict]:
     return expanded
 
 
+def _variable(entry: dict, value_reference: int, where: str) -> Variable:
+    """One checked ``[[variable]]`` entry; ``where`` names it in the ValueError."""
+    vtype = entry.get("type", "Real")
+    causality = entry.get("causality")
+    if vtype not in VARIABLE_TYPES:
+        raise ValueError(f"{where}: type must be one of {VARIABLE_TYPES}")
+    if causality not in CAUSALITIES:
+        raise ValueError(f"{where}: causality must be one of {CAUSALITIES}")
+    if not entry.get("description"):
+        raise ValueError(f"{where}: every variable needs a description")
+    unit = entry.get("unit")
+    if unit is not None and unit not in UNITS:
+        raise ValueError(f"{where}: unknown unit {unit!r}; add it to roadmu/fmi/units.py")
+    if vtype == "Real" and unit is None:
+        raise ValueError(f"{where}: Real variables need a unit ('1' if dimensionless)")
+    default_variability = "fixed" if causality == "parameter" else "continuous"
+    if vtype != "Real" and causality != "parameter":
+        default_variability = "discrete"
+    return Variable(
+        name=entry["name"],
+        type=vtype,
+        causality=causality,
+        description=entry["description"],
+        value_reference=value_reference,
+        start=_start_value(entry, unit, where),
+        unit=unit,
+        min=entry.get("min"),
+        max=entry.get("max"),
+        variability=entry.get("variability", default_variability),
+        depends_on=tuple(entry.get("depends_on", ())),
+    )
+
+
 def load_interface(path: str | Path) -> Interface:
     """Read and check an ``interface.toml``; raise ValueError naming the faulty entry."""
     path = Path(path)
@@ -167,42 +200,11 @@ def load_interface(path: str | Path) -> Interface:
     variables = []
     seen = set()
     for index, entry in enumerate(_expand_counts(data.get("variable", []), path)):
-        name = entry.get("name")
-        where = f"{path}: variable #{index} ({name})"
-        if not name or name in seen:
+        where = f"{path}: variable #{index} ({entry.get('name')})"
+        if not entry.get("name") or entry["name"] in seen:
             raise ValueError(f"{where}: missing or duplicate name")
-        seen.add(name)
-        vtype = entry.get("type", "Real")
-        causality = entry.get("causality")
-        if vtype not in VARIABLE_TYPES:
-            raise ValueError(f"{where}: type must be one of {VARIABLE_TYPES}")
-        if causality not in CAUSALITIES:
-            raise ValueError(f"{where}: causality must be one of {CAUSALITIES}")
-        if not entry.get("description"):
-            raise ValueError(f"{where}: every variable needs a description")
-        unit = entry.get("unit")
-        if unit is not None and unit not in UNITS:
-            raise ValueError(f"{where}: unknown unit {unit!r}; add it to roadmu/fmi/units.py")
-        if vtype == "Real" and unit is None:
-            raise ValueError(f"{where}: Real variables need a unit ('1' if dimensionless)")
-        default_variability = "fixed" if causality == "parameter" else "continuous"
-        if vtype != "Real" and causality != "parameter":
-            default_variability = "discrete"
-        variables.append(
-            Variable(
-                name=name,
-                type=vtype,
-                causality=causality,
-                description=entry["description"],
-                value_reference=index,
-                start=_start_value(entry, unit, where),
-                unit=unit,
-                min=entry.get("min"),
-                max=entry.get("max"),
-                variability=entry.get("variability", default_variability),
-                depends_on=tuple(entry.get("depends_on", ())),
-            )
-        )
+        seen.add(entry["name"])
+        variables.append(_variable(entry, index, where))
     _check_dependencies(path, variables)
     extra = {
         k: v
