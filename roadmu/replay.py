@@ -87,11 +87,14 @@ def read_trace(
     required = fmu_inputs(fmu)
     signal_map = (signal_map or identity_map()).completed((TIME, *required, *TRUTH_COLUMNS))
     recording = read_recording(path, dbc, time_column=signal_map.source_name(TIME))
+    sample_time = _parameter(fmu, "sample_time", parameters)
+    wheel_radius = _parameter(fmu, "wheel_radius", parameters)
     return build_trace(
-        recording, signal_map, required, TRUTH_COLUMNS,
-        sample_time=_parameter(fmu, "sample_time", parameters),
-        wheel_radius=_parameter(fmu, "wheel_radius", parameters),
-    )  # fmt: skip
+        recording, signal_map, required, TRUTH_COLUMNS, sample_time=sample_time, wheel_radius=wheel_radius
+    )
+
+
+_KINDS = ("Real", "Integer", "Boolean")  # output types recorded, in column order
 
 
 def run_fmu(
@@ -100,61 +103,74 @@ def run_fmu(
     """Step ``fmu`` over ``trace``'s rows; return the outputs (structured array) and the FMU's messages."""
     fmu = str(fmu)
     description = fmpy.read_model_description(fmu)
-    variables = {v.name: v for v in description.modelVariables}
-    inputs = [v.name for v in description.modelVariables if v.causality == "input"]
-    outputs = [v for v in description.modelVariables if v.causality == "output"]
+    outputs = [
+        v for kind in _KINDS for v in description.modelVariables if v.causality == "output" and v.type == kind
+    ]
     unzipped = fmpy.extract(fmu)
     pythonfmu_exit.note_loaded(unzipped)
-    slave = FMU2Slave(
-        guid=description.guid,
-        unzipDirectory=unzipped,
-        modelIdentifier=description.coSimulation.modelIdentifier,
-        instanceName="replay",
-    )
+    try:
+        slave = FMU2Slave(
+            guid=description.guid,
+            unzipDirectory=unzipped,
+            modelIdentifier=description.coSimulation.modelIdentifier,
+            instanceName="replay",
+        )
+        with fmi_logging.capture() as messages:
+            records = _step_over(slave, description, trace, dict(parameters or {}), outputs)
+    finally:
+        shutil.rmtree(unzipped, ignore_errors=True)
+    dtypes = {"Real": float, "Integer": np.int64, "Boolean": bool}
+    dtype = [("time", float)] + [(v.name, dtypes[v.type]) for v in outputs]
+    return np.array(records, dtype=dtype), list(messages)
+
+
+def _step_over(
+    slave: FMU2Slave, description, trace: np.ndarray, parameters: Mapping[str, float | int], outputs: list
+) -> list[tuple]:
+    """Instantiate ``slave``, initialise it with ``parameters``, step it over the trace's rows and
+    free it; return one record (time [s], then ``outputs``) per step."""
+    variables = {v.name: v for v in description.modelVariables}
+    input_refs = [v.valueReference for v in description.modelVariables if v.causality == "input"]
+    inputs = [v.name for v in description.modelVariables if v.causality == "input"]
     time = np.asarray(trace["time"], dtype=float)
     rows = np.column_stack([np.asarray(trace[name], dtype=float) for name in inputs]).tolist()
-    input_refs = [variables[name].valueReference for name in inputs]
-    refs = {
-        kind: [v.valueReference for v in outputs if v.type == kind] for kind in ("Real", "Integer", "Boolean")
-    }
+    refs = {kind: [v.valueReference for v in outputs if v.type == kind] for kind in _KINDS}
     getters = {"Real": slave.getReal, "Integer": slave.getInteger, "Boolean": slave.getBoolean}
-    ordered = [v for kind in ("Real", "Integer", "Boolean") for v in outputs if v.type == kind]
-    records = []
-    fatal = False
-    with fmi_logging.capture() as messages:
+    try:
         slave.instantiate(callbacks=fmi_logging.callbacks(), loggingOn=True)
-        try:
-            slave.setupExperiment(startTime=float(time[0]), stopTime=float(time[-1]))
-            slave.enterInitializationMode()
-            for name, value in (parameters or {}).items():
-                variable = variables[name]
-                if variable.type == "Integer":
-                    slave.setInteger([variable.valueReference], [int(value)])
-                else:
-                    slave.setReal([variable.valueReference], [float(value)])
-            slave.exitInitializationMode()
-            for k in range(len(time) - 1):
-                slave.setReal(input_refs, rows[k])
-                slave.doStep(float(time[k]), float(time[k + 1] - time[k]))
-                record = [time[k + 1]]
-                for kind in ("Real", "Integer", "Boolean"):
-                    if refs[kind]:
-                        record += getters[kind](refs[kind])
-                records.append(tuple(record))
-            slave.terminate()
-        except FMICallException as error:
-            # After fmi2Fatal the standard allows no further call, not even fmi2FreeInstance
-            # (pythonfmu 0.7.0 has already freed its Python instance then: freeing it again can crash).
-            fatal = error.status == fmi2Fatal
-            raise
-        finally:
-            if not fatal:
-                slave.freeInstance()  # fmpy's freeInstance also unloads the library: no freeLibrary after it
-            shutil.rmtree(unzipped, ignore_errors=True)
-    dtypes = {"Real": float, "Integer": np.int64, "Boolean": bool}
-    dtype = [("time", float)] + [(v.name, dtypes[v.type]) for v in ordered]
-    result = np.array(records, dtype=dtype)
-    return result, list(messages)
+    except Exception:
+        slave.freeLibrary()  # no instance to free: unload what the constructor loaded
+        raise
+    fatal = False
+    try:
+        slave.setupExperiment(startTime=float(time[0]), stopTime=float(time[-1]))
+        slave.enterInitializationMode()
+        for name, value in parameters.items():
+            variable = variables[name]
+            if variable.type == "Integer":
+                slave.setInteger([variable.valueReference], [int(value)])
+            else:
+                slave.setReal([variable.valueReference], [float(value)])
+        slave.exitInitializationMode()
+        records = []
+        for k in range(len(time) - 1):
+            slave.setReal(input_refs, rows[k])
+            slave.doStep(float(time[k]), float(time[k + 1] - time[k]))
+            record = [time[k + 1]]
+            for kind in _KINDS:
+                if refs[kind]:
+                    record += getters[kind](refs[kind])
+            records.append(tuple(record))
+        slave.terminate()
+        return records
+    except FMICallException as error:
+        # After fmi2Fatal the standard allows no further call, not even fmi2FreeInstance
+        # (pythonfmu 0.7.0 has already freed its Python instance then: freeing it again can crash).
+        fatal = error.status == fmi2Fatal
+        raise
+    finally:
+        if not fatal:
+            slave.freeInstance()  # fmpy's freeInstance also unloads the library: no freeLibrary after it
 
 
 def summarise(trace: np.ndarray, result: np.ndarray, messages=()) -> ReplaySummary:
