@@ -8,6 +8,14 @@ are :class:`RuledSlave`'s. Bad input is logged with status fmi2Warning and flagg
 ``input_fault``/``input_fault_code`` (pythonfmu 0.7.0's do_step returns only OK or Discard); an
 impossible calibration raises at fmi2ExitInitializationMode with the message naming the parameter.
 
+Outputs are served from a list of plain Python values (``_outputs``, in registration order), read
+by the same kind of C-level item getter as the inputs and EmptyPython's variables. pythonfmu 0.7.0
+calls one getter per value reference on every fmi2Get*, and converting numpy array elements there,
+15 per step, cost more than the estimator's own step between sample-grid points. The list is
+refreshed from the estimator (``_publish``) only when its outputs can have changed: when the
+extractor's sample-grid index moves (every output changes only on a grid point), at
+fmi2ExitInitializationMode and when a state is restored.
+
 FMU state: pythonfmu's default ``_get_fmu_state`` saves only the registered variables; the overrides
 below also save the estimator's whole state (buffers, braking state, held estimates, fitted curves)
 as plain data, which pythonfmu's JSON serialisation stores exactly.
@@ -15,7 +23,6 @@ as plain data, which pythonfmu's JSON serialisation stores exactly.
 
 import json
 import os
-from functools import partial
 
 from pythonfmu.enums import Fmi2Status
 from roadmu_estimator.inputs import WHEELS
@@ -24,38 +31,29 @@ from roadmu_fmi2_rules import CASTS, RuledSlave, item_getter, item_setter
 INPUT_NAMES = ("vx", *(f"omega_{w}" for w in WHEELS), *(f"p_{w}" for w in WHEELS), "mass")
 
 
-def wheel_value(attribute, index, estimator):
-    """Output reader: element ``index`` of the estimator's per-wheel array ``attribute``."""
-    return getattr(estimator, attribute)[index]
+# The per-wheel outputs (name prefix, estimator array attribute), then the scalar outputs.
+WHEEL_OUTPUTS = (
+    ("mu_hat", "mu_hat"),
+    ("mu_valid", "valid"),
+    ("road_class", "road_class"),
+    ("in_domain", "in_domain"),
+)
+OUTPUT_NAMES = (
+    *(f"{prefix}_{w}" for prefix, _ in WHEEL_OUTPUTS for w in WHEELS),
+    "braking",
+    "input_fault",
+    "input_fault_code",
+)
 
 
-def braking(estimator):
-    return estimator.extractor.braking
-
-
-def input_fault(estimator):
-    return estimator.fault_code != 0
-
-
-def input_fault_code(estimator):
-    return estimator.fault_code
-
-
-OUTPUT_READERS = {
-    **{
-        f"{kind}_{w}": partial(wheel_value, attribute, i)
-        for kind, attribute in (
-            ("mu_hat", "mu_hat"),
-            ("mu_valid", "valid"),
-            ("road_class", "road_class"),
-            ("in_domain", "in_domain"),
-        )
-        for i, w in enumerate(WHEELS)
-    },
-    "braking": braking,
-    "input_fault": input_fault,
-    "input_fault_code": input_fault_code,
-}
+def output_values(estimator):
+    """The estimator's outputs in OUTPUT_NAMES order as plain Python values (float, bool, int)."""
+    values = []
+    for _, attribute in WHEEL_OUTPUTS:
+        values += getattr(estimator, attribute).tolist()
+    code = estimator.fault_code
+    values += (estimator.extractor.braking, code != 0, code)
+    return values
 
 
 class EstimatorFacade(RuledSlave):
@@ -68,12 +66,15 @@ class EstimatorFacade(RuledSlave):
         self.description = interface["description"]
         self._u = [0.0] * len(INPUT_NAMES)  # updated in place: the getters and setters hold it
         self._parameters = {}  # likewise
+        self._outputs = [None] * len(OUTPUT_NAMES)  # OUTPUT_NAMES order, refreshed by _publish
+        self._published = None  # extractor sample index the outputs belong to; None: stale
         for variable in interface["variables"]:
             self._register(variable)
         missing = set(INPUT_NAMES) - {v["name"] for v in interface["variables"]}
         if missing:
             raise RuntimeError(f"interface.json lacks the inputs {sorted(missing)}")
         self._estimator = self.make_estimator(self._parameters)
+        self._publish()
 
     def make_estimator(self, parameters):
         """The estimator for these parameter values (raises on an impossible calibration)."""
@@ -98,15 +99,18 @@ class EstimatorFacade(RuledSlave):
                 self.parameter_setter(name, self._parameters, cast),
             )
         elif causality == "output":
-            self.register(variable, partial(self._output, OUTPUT_READERS[name]))
+            self.register(variable, item_getter(self._outputs, OUTPUT_NAMES.index(name)))
         else:
             raise RuntimeError(f"{name}: causality {causality} is not supported by this FMU")
 
-    def _output(self, read):
-        return read(self._estimator)
+    def _publish(self):
+        """Copy the estimator's outputs into ``_outputs`` (in place: the getters hold the list)."""
+        self._outputs[:] = output_values(self._estimator)
+        self._published = self._estimator.extractor.sample_index
 
     def exit_initialization_mode(self):
         self._estimator = self.make_estimator(self._parameters)
+        self._publish()
         super().exit_initialization_mode()
         self._log_messages()
 
@@ -117,8 +121,11 @@ class EstimatorFacade(RuledSlave):
     def do_step(self, current_time, step_size):
         if self.step_refused(current_time, step_size):
             return False
-        self.advance(self._estimator, current_time, step_size, self._u)
-        if self._estimator.messages:
+        estimator = self._estimator
+        self.advance(estimator, current_time, step_size, self._u)
+        if estimator.extractor.sample_index != self._published:
+            self._publish()
+        if estimator.messages:
             self._log_messages()
         return True
 
@@ -140,3 +147,4 @@ class EstimatorFacade(RuledSlave):
             self._parameters.update(state["parameters"])
             self._estimator = self.make_estimator(self._parameters)
         self._estimator.set_state(state["estimator"])
+        self._publish()
