@@ -167,11 +167,14 @@ def test_buffer_length_changes_the_averaging_span():
 def test_compute_features_is_the_estimators_front_end():
     trace = cycles(step=2e-3)
     result = run(trace)
-    estimator = FrictionEstimator()
+    estimator = FrictionEstimator()  # input set 6: set 7's physics features are not computed
+    n = estimator.n_features
     for k in range(len(trace.time)):
         estimator.step(*trace.row(k))
-        np.testing.assert_array_equal(estimator.extractor.features, result.features[k])
+        np.testing.assert_array_equal(estimator.extractor.features[:, :n], result.features[k, :, :n])
+        np.testing.assert_array_equal(estimator.extractor.features[:, n:], 0.0)
         np.testing.assert_array_equal(estimator.extractor.updated, result.updated[k])
+    assert result.updated.any() and np.ptp(result.features[:, :, n:]) > 0.1  # compute_features has them
 
 
 def test_extractor_state_restores_the_buffers():

@@ -19,6 +19,7 @@ unbounded domain: every wheel is always in domain and no calibration warns.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import le
 from pathlib import Path
 
 import numpy as np
@@ -80,14 +81,11 @@ class Domain:
     def in_domain(self, features: np.ndarray, mass: float, estimated: np.ndarray) -> np.ndarray:
         """[4] bool: the present ``mass`` [kg] and, for wheels already ``estimated``, their current
         ``features`` [4, >= n] (feature units) lie inside the ranges."""
-        n = len(self.feature_min)
         low, high = self.feature_min, self.feature_max
         mass_ok = low[MASS_INDEX] <= mass <= high[MASS_INDEX]
-        result = np.zeros(4, dtype=bool)
-        for wheel in range(4):
-            ok = mass_ok
-            if ok and estimated[wheel]:
-                row = features[wheel]
-                ok = all(low[j] <= row[j] <= high[j] for j in range(n))
-            result[wheel] = ok
-        return result
+        result = [mass_ok] * 4
+        if mass_ok:  # plain Python on the values: faster than numpy scalars at this size
+            for wheel, (row, done) in enumerate(zip(features.tolist(), estimated.tolist(), strict=True)):
+                if done:  # map stops after the n features the ranges cover
+                    result[wheel] = all(map(le, low, row)) and all(map(le, row, high))
+        return np.array(result)

@@ -28,7 +28,14 @@ import numpy as np
 
 from .calibration import CALIBRATION_NAMES, PAPER_CAR
 from .domain import Domain
-from .features import FEATURE_NAMES, INPUT_SET_FEATURES, FeatureExtractor, FeatureParams, process_sample
+from .features import (
+    FEATURE_NAMES,
+    INPUT_SET_FEATURES,
+    PAPER_FEATURE_NAMES,
+    FeatureExtractor,
+    FeatureParams,
+    process_sample,
+)
 from .inputs import MAX_QUEUED_MESSAGES, InputGuard, InputLimits, fault_message
 from .network import WEIGHTS_DIR, Network, weights_path
 from .road_class import UNKNOWN, road_class
@@ -118,7 +125,9 @@ class FrictionEstimator:
                 f"weights expect features {self.network.feature_names}, input_set needs {expected}"
             )
         self.guard = InputGuard(self.params.input_limits())
-        self.extractor = FeatureExtractor(self.params.feature_params())
+        # Input set 7's physics features only where the network reads them.
+        physics = self.n_features > len(PAPER_FEATURE_NAMES)
+        self.extractor = FeatureExtractor(self.params.feature_params(), physics_features=physics)
         self.mu_hat = np.full(4, float(self.params.mu_default))
         self.estimated = np.zeros(4, dtype=bool)
         self.road_class = np.full(4, UNKNOWN, dtype=np.int64)
@@ -130,6 +139,9 @@ class FrictionEstimator:
             for text in self.domain.calibration_warnings(self.params.calibration(), path.name)
         ]
         self.warned_long_step = False  # advance() warns once about steps longer than sample_time
+        # The mass in_domain was computed for (None: compute again). in_domain depends only on the
+        # mass, the features and which wheels are estimated; the last two change only on a refresh.
+        self._domain_mass: float | None = None
 
     def step(self, t: float, vx: float, omega, pressure, mass: float) -> int:
         """Process the raw inputs at time ``t`` [s]; return the fault code (0: inputs plausible).
@@ -146,8 +158,11 @@ class FrictionEstimator:
             self.mu_hat = np.where(refreshed, mu, self.mu_hat)
             self.estimated = self.estimated | refreshed
             self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
-        features = extractor.features[:, : self.n_features]
-        self.in_domain = self.domain.in_domain(features, sample.mass, self.estimated)
+            self._domain_mass = None
+        if sample.mass != self._domain_mass:
+            features = extractor.features[:, : self.n_features]
+            self.in_domain = self.domain.in_domain(features, sample.mass, self.estimated)
+            self._domain_mass = sample.mass
         if extractor.braking:
             n = extractor.params.buffer_length
             usable = [ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)]
@@ -169,13 +184,18 @@ class FrictionEstimator:
             self.warned_long_step = True
             self.messages.append(("warning", long_step_warning(h, self.params.sample_time)))
         extractor = self.extractor
-        next_grid_point = extractor.t0 + (extractor.sample_index + 1) * self.params.sample_time
-        if t + h < next_grid_point - _EARLY * self.params.sample_time:  # NaN t0: False
-            return self.step(t, vx, omega, pressure, mass)  # no grid point in the step (the common case)
-        times = extractor.sample_times(t, h) or [t]
-        for sample_time in times:
-            self.step(sample_time, vx, omega, pressure, mass)
-        return self.fault_code
+        sample_time = self.params.sample_time
+        next_grid_point = extractor.t0 + (extractor.sample_index + 1) * sample_time
+        if not t + h < next_grid_point - _EARLY * sample_time:  # a grid point may be in the step
+            times = extractor.sample_times(t, h)  # NaN t0 (first call): from t on
+            if times:
+                for grid_time in times:
+                    self.step(grid_time, vx, omega, pressure, mass)
+                return self.fault_code
+        # No grid point in the step (the common case): step() would only find that out.
+        if extractor.idle(t):
+            return self.fault_code
+        return self.step(t, vx, omega, pressure, mass)
 
     def _report(self, t: float, code: int, problems: list[str]) -> None:
         self.fault_code = code
@@ -199,4 +219,5 @@ class FrictionEstimator:
         self.guard.set_state(data["guard"])
         self.extractor.set_state(data["extractor"])
         restore(self, self.STATE_FIELDS, data["outputs"])
+        self._domain_mass = None
         self.messages = []

@@ -149,8 +149,10 @@ class FeatureExtractor:
         "any_updated",
     )
 
-    def __init__(self, params: FeatureParams | None = None) -> None:
+    def __init__(self, params: FeatureParams | None = None, physics_features: bool = True) -> None:
+        """``physics_features=False``: columns 6-8 (input set 7's) stay 0, for the paper's sets."""
         self.params = params or FeatureParams()
+        self.physics_features = physics_features
         n = int(self.params.buffer_length)
         self.t0 = math.nan  # origin of the sample grid: time of the first update
         self.sample_index = -1  # grid index of the last pushed sample
@@ -205,6 +207,14 @@ class FeatureExtractor:
             self.updated = np.zeros(4, dtype=bool)
             self.any_updated = False
 
+    def idle(self, t: float) -> bool:
+        """True, after :meth:`skip`, if a sample at ``t`` [s] (rounded as :func:`sample_clock` does)
+        does not enter the buffers."""
+        if self.due(sample_clock(t)):
+            return False
+        self.skip()
+        return True
+
     def update(self, t: float, vx: float, omega, pressure, mass: float, wheel_ok) -> bool:
         """Feed one sanitised sample at time ``t`` [s]; return True if it entered the buffers.
 
@@ -225,41 +235,49 @@ class FeatureExtractor:
         self._track_braking(t, vx, pressure)
         if self.braking and max(V_STOP, params.estimate_min_speed) < vx < WINDOW_FRACTION * self.v0:
             n = params.buffer_length
-            ready = np.array([count >= n for count in self.clean])
-            if ready.any():
-                means = self.buffer.mean(axis=0)
-                features = self.features.copy()
-                features[ready, 0] = self.v0
-                features[ready, 1] = means[_DVX]
-                features[ready, 2] = means[_SLIP][ready]
-                features[ready, 3] = mass
-                features[ready, 4] = means[_P][ready]
-                features[ready, 5] = means[_DP][ready]
-                physics = wheel_friction_features(
-                    params,
-                    mass,
-                    means[_DVX],
-                    means[_P].tolist(),
-                    means[_DOMEGA].tolist(),
-                    means[_SLIP].tolist(),
-                )
-                features[ready, 6:] = np.array(physics)[ready]
-                self.features = features
-                self.updated = ready
-                self.any_updated = True
-                self.published = self.published | ready
+            ready = [count >= n for count in self.clean]
+            if True in ready:
+                self._refresh(ready, mass)
         return True
 
+    def _refresh(self, ready: list[bool], mass: float) -> None:
+        """New features from the buffer means for the ``ready`` wheels; the others keep theirs.
+
+        Plain Python on the 4 x 9 values and one array at the end: numpy's masked assignments cost
+        more than the arithmetic here. The physics features are computed only if wanted.
+        """
+        # ndarray.mean is this sum divided by the count, without its Python-level wrapper.
+        means = (np.add.reduce(self.buffer, axis=0) / self.params.buffer_length).tolist()
+        dvx, slip, pressure, dp = means[_DVX], means[_SLIP], means[_P], means[_DP]
+        physics = None
+        if self.physics_features:
+            physics = wheel_friction_features(self.params, mass, dvx, pressure, means[_DOMEGA], slip)
+        rows = self.features.tolist()
+        for i, row in enumerate(rows):
+            if ready[i]:
+                row[:6] = (self.v0, dvx, slip[i], mass, pressure[i], dp[i])
+                if physics is not None:
+                    row[6:] = physics[i]
+        self.features = np.array(rows)
+        self.updated = np.array(ready)
+        self.any_updated = True
+        self.published = self.published | self.updated
+
     def _push(self, t: float, vx: float, omega, pressure, wheel_ok) -> None:
-        # Plain Python on 13 numbers is faster than numpy calls on 4-element arrays.
+        # Plain Python on 13 numbers is faster than numpy calls on 4-element arrays, and conditional
+        # expressions than min/max calls (the clip below is min(1, max(-1, slip)) exactly).
         params = self.params
         dt = t - self.prev_t
         has_prev = dt > 0  # False on the first push (prev_t is NaN)
         radius = params.wheel_radius
         scale = 1.0 / max(abs(vx), params.slip_speed_floor)
-        slip = [min(1.0, max(-1.0, (vx - w * radius) * scale)) for w in omega]
-        pressure = [float(p) for p in pressure]
-        omega = [float(w) for w in omega]
+        slip = []
+        for w in omega:
+            s = (vx - w * radius) * scale
+            s = s if s > -1.0 else -1.0
+            slip.append(s if s < 1.0 else 1.0)
+        pressure = list(map(float, pressure))
+        omega = list(map(float, omega))
         if has_prev:
             dvx = (vx - self.prev_vx) / dt
             dp = [(p - q) / dt for p, q in zip(pressure, self.prev_p, strict=True)]
@@ -270,11 +288,14 @@ class FeatureExtractor:
         n = params.buffer_length
         self.head = (self.head + 1) % n
         # An entry is usable if this sample and (for the gradients) the previous one are.
-        ok = [bool(v) for v in wheel_ok]
-        self.clean = [
-            min(count + 1, n) if has_prev and now and before else 0
-            for count, now, before in zip(self.clean, ok, self.prev_ok, strict=True)
-        ]
+        ok = list(map(bool, wheel_ok))
+        if has_prev:
+            self.clean = [
+                (count + 1 if count < n else n) if now and before else 0
+                for count, now, before in zip(self.clean, ok, self.prev_ok, strict=True)
+            ]
+        else:
+            self.clean = [0] * 4
         self.prev_t, self.prev_vx, self.prev_p, self.prev_omega, self.prev_ok = t, vx, pressure, omega, ok
 
     def _track_braking(self, t: float, vx: float, pressure) -> None:
@@ -293,6 +314,11 @@ class FeatureExtractor:
                 self.release_since = math.nan
 
 
+def sample_clock(t: float) -> float:
+    """``t`` [s] rounded to whole nanoseconds (see :func:`process_sample`)."""
+    return round(t * 1e9) / 1e9
+
+
 def process_sample(
     guard: InputGuard, extractor: FeatureExtractor, t: float, vx: float, omega, pressure, mass: float
 ) -> CheckedSample | None:
@@ -304,7 +330,7 @@ def process_sample(
     Inputs are only read on the sample grid (like an ECU task with period ``sample_time``): between
     grid points nothing is checked or buffered and None is returned.
     """
-    t = round(t * 1e9) / 1e9
+    t = sample_clock(t)
     if not extractor.due(t):
         extractor.skip()
         return None
