@@ -17,7 +17,7 @@ from __future__ import annotations
 import ctypes
 import shutil
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping
 from pathlib import Path
 
 import fmpy
@@ -39,7 +39,8 @@ def _refs(values: list[int]) -> ctypes.Array:
 class TimedFmu:
     """One instance of an FMU in the loop, with its accumulated step time [s]."""
 
-    def __init__(self, path: Path, instance: str) -> None:
+    def __init__(self, path: Path, instance: str, parameters: Mapping[str, int] | None = None) -> None:
+        """``parameters``: Integer parameter values set before initialisation (e.g. input_set)."""
         md = fmpy.read_model_description(str(path))
         refs = {v.name: v.valueReference for v in md.modelVariables}
         inputs = [v.name for v in md.modelVariables if v.causality == "input"]
@@ -64,6 +65,8 @@ class TimedFmu:
         )
         self.slave.instantiate(callbacks=fmi_logging.callbacks())
         self.slave.setupExperiment(startTime=0.0)
+        if parameters:
+            self.slave.setInteger([refs[name] for name in parameters], list(parameters.values()))
         self.slave.enterInitializationMode()
         self.slave.exitInitializationMode()
         functions, component = raw_functions(self.slave), self.slave.component
@@ -91,9 +94,15 @@ class TimedFmu:
         shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
-def per_step_costs(fmus: Sequence[Path], trace: np.ndarray, step: float) -> dict[str, float]:
-    """Mean cost [us] of one communication step of each FMU (by model name) over ``trace`` [T, 10]."""
-    timed = [TimedFmu(Path(path), f"bench{index}") for index, path in enumerate(fmus)]
+def per_step_costs(
+    fmus: Mapping[str, Path | tuple[Path, Mapping[str, int]]], trace: np.ndarray, step: float
+) -> dict[str, float]:
+    """Mean cost [us] of one communication step of each FMU over ``trace`` [T, 10], by the names of
+    ``fmus`` (label -> FMU file, or (FMU file, Integer parameters))."""
+    timed = []
+    for index, fmu in enumerate(fmus.values()):
+        path, parameters = (fmu, None) if isinstance(fmu, (str, Path)) else fmu
+        timed.append(TimedFmu(Path(path), f"bench{index}", parameters))
     try:
         rows = np.asarray(trace, dtype=float).tolist()
         count = len(timed)
@@ -101,10 +110,10 @@ def per_step_costs(fmus: Sequence[Path], trace: np.ndarray, step: float) -> dict
             t = k * step
             for offset in range(count):
                 timed[(k + offset) % count].step(t, step, values)
-        failed = [fmu.name for fmu in timed if fmu.worst_status > 1]
+        failed = [label for label, fmu in zip(fmus, timed, strict=True) if fmu.worst_status > 1]
         if failed:
             raise RuntimeError(f"FMI calls of {', '.join(failed)} failed during the benchmark")
-        return {fmu.name: 1e6 * fmu.elapsed / len(rows) for fmu in timed}
+        return {label: 1e6 * fmu.elapsed / len(rows) for label, fmu in zip(fmus, timed, strict=True)}
     finally:
         for fmu in timed:
             fmu.close()

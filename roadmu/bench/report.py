@@ -18,6 +18,7 @@ Absolute times on a shared machine are noisy: the ratios are what to quote.
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +30,8 @@ from roadmu.estimator.network import weights_path
 from roadmu.scenarios import load_catalogue
 
 LOOP_FMUS = ("EmptyPython", "FrictionEstimator", "EmptyC", "FrictionEstimatorNative")
+# The Python FMU once more at input set 7 (physics features, nine inputs) if its weights ship
+PYTHON_SET_7 = "FrictionEstimator, input set 7"
 MEMORY_FMUS = ("EmptyC", "FrictionEstimatorNative")
 # EmptyC beside the estimators: what any second FMU costs the master per step
 CLOSED_LOOP_FMUS = ("EmptyC", "FrictionEstimator", "FrictionEstimatorNative")
@@ -39,6 +42,7 @@ TARGET_BARE_STEP_US = 1.0
 TARGET_NETWORK_US = 0.5
 TARGET_REAL_TIME_FACTOR = 80.0
 TARGET_CYCLES_KB = 1024
+PYTHON_WEIGHTS = "resources/roadmu_estimator/weights"  # the weight files inside FrictionEstimator.fmu
 
 
 @dataclass
@@ -58,6 +62,11 @@ class BenchResult:
         bare = self.bare["float64"]
         ratios = {
             "FrictionEstimator / EmptyPython": loop["FrictionEstimator"] / loop["EmptyPython"],
+            **(
+                {f"{PYTHON_SET_7} / EmptyPython": loop[PYTHON_SET_7] / loop["EmptyPython"]}
+                if PYTHON_SET_7 in loop
+                else {}
+            ),
             "FrictionEstimatorNative / EmptyC": loop["FrictionEstimatorNative"] / loop["EmptyC"],
             "FrictionEstimator / FrictionEstimatorNative": loop["FrictionEstimator"]
             / loop["FrictionEstimatorNative"],
@@ -88,7 +97,7 @@ def run(
         raise FileNotFoundError(f"{fmu_dir} lacks {', '.join(missing)}.fmu: run python build.py first")
     vehicle = fmu_dir / "VehicleDynamics.fmu"
     trace = catalogue_trace(vehicle, step, max_steps=steps)
-    loop = fmu_loop.per_step_costs([fmu_dir / f"{n}.fmu" for n in LOOP_FMUS], trace, step)
+    loop = fmu_loop.per_step_costs(_loop_fmus(fmu_dir), trace, step)
     native = fmu_dir / "FrictionEstimatorNative.fmu"
     bare = bare_step.time_bare_steps(native, trace, step)
     stack = {name: stack_usage.step_stack_use(native, flags) for name, flags in bare_step.VARIANTS.items()}
@@ -103,6 +112,15 @@ def run(
     return BenchResult(
         len(trace), step, loop, bare, network_macs(), stack, growth, walls, sum(s.duration for s in chosen)
     )
+
+
+def _loop_fmus(fmu_dir: Path) -> dict[str, Path | tuple[Path, dict[str, int]]]:
+    fmus: dict[str, Path | tuple[Path, dict[str, int]]] = {n: fmu_dir / f"{n}.fmu" for n in LOOP_FMUS}
+    python = fmu_dir / "FrictionEstimator.fmu"
+    with zipfile.ZipFile(python) as archive:
+        if f"{PYTHON_WEIGHTS}/input_set_7.npz" in archive.namelist():
+            fmus[PYTHON_SET_7] = (python, {"input_set": 7})
+    return fmus
 
 
 def network_macs(input_set: int = 6) -> int:
@@ -120,8 +138,8 @@ def _row(label: str, value: str) -> str:
 
 def _cost_rows(result: BenchResult) -> list[str]:
     lines = [f"{'per-step cost':<64}{'us / step':>14}"]
-    for name in LOOP_FMUS:
-        lines.append(_row(f"fmpy loop (set 10, doStep, get all): {name}", f"{result.loop_us[name]:.2f}"))
+    for name, cost in result.loop_us.items():
+        lines.append(_row(f"fmpy loop (set 10, doStep, get all): {name}", f"{cost:.2f}"))
     for variant, bare in result.bare.items():
         lines.append(
             _row(
@@ -170,6 +188,7 @@ def _ratio_rows(result: BenchResult) -> list[str]:
         "FrictionEstimatorNative / EmptyC": f"(target <= {TARGET_NATIVE_OVER_EMPTY_C:g})",
         "real-time factor, VehicleDynamics + FrictionEstimatorNative": f"(target >= {TARGET_REAL_TIME_FACTOR:g})",
         "FrictionEstimator / EmptyPython": f"(target <= {TARGET_PYTHON_OVER_EMPTY_PYTHON:g})",
+        f"{PYTHON_SET_7} / EmptyPython": f"(target <= {TARGET_PYTHON_OVER_EMPTY_PYTHON:g})",
     }
     lines = ["ratios"]
     for name, value in result.ratios().items():
