@@ -80,6 +80,7 @@ class Network:
                 np.broadcast_to(layers[k], (4, *layers[k].shape[1:])) for k in ("W1", "W2", "W3", "W4")
             ]
             self._biases = [layers[k] for k in ("b1", "b2", "b3", "b4")]
+            self._bias_columns = [bias[..., None] for bias in self._biases[:3]]
         else:
             # Shared weights: the wheels are the rows of one [4, n] @ [n, m] matmul per layer.
             self._weights = [np.ascontiguousarray(layers[k][0].T) for k in ("W1", "W2", "W3", "W4")]
@@ -98,10 +99,12 @@ class Network:
         h = features / self.feature_max
         (w1, w2, w3, w4), (b1, b2, b3, b4) = self._weights, self._biases
         if self.per_wheel:
-            h = np.tanh((w1 @ h[..., None])[..., 0] + b1)
-            h = np.tanh((w2 @ h[..., None])[..., 0] + b2)
-            h = np.tanh((w3 @ h[..., None])[..., 0] + b3)
-            mu = (w4 @ h[..., None])[..., 0, 0] + b4[..., 0]
+            # Column vectors [..., 4, m, 1] throughout (biases as columns too): one view less per layer.
+            c1, c2, c3 = self._bias_columns
+            h = np.tanh(w1 @ h[..., None] + c1)
+            h = np.tanh(w2 @ h + c2)
+            h = np.tanh(w3 @ h + c3)
+            mu = (w4 @ h)[..., 0, 0] + b4[..., 0]
         else:
             h = np.tanh(h @ w1 + b1)
             h = np.tanh(h @ w2 + b2)

@@ -38,7 +38,9 @@ PHYSICS_FEATURE_UNITS = ("1", "1", "1")
 
 
 def _clip(value: float, limit: float) -> float:
-    return min(limit, max(-limit, value))
+    """min(limit, max(-limit, value)) as conditional expressions (cheaper than two builtin calls)."""
+    value = value if value > -limit else -limit
+    return value if value < limit else limit
 
 
 def wheel_friction_features(
