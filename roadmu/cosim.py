@@ -47,7 +47,7 @@ from fmpy.fmi2 import (
 
 from roadmu.fmi import fmi_logging, pythonfmu_exit
 from roadmu.fmi.fmi_logging import FmuMessage, status_name
-from roadmu.fmi.fmpy_raw import raw_functions
+from roadmu.fmi.fmpy_raw import raw_functions, unconverted
 from roadmu.scenarios.catalogue import Scenario
 from roadmu.scenarios.signals import PiecewiseLinear, time_grid
 
@@ -280,29 +280,28 @@ class _Slave:
         getter writes straight into the bus, and a setter whose inputs come from consecutive bus
         slots (the vehicle's first outputs are the estimator's inputs, in order) reads them there.
         Integer and Boolean outputs (both C ints) share one buffer, copied into the bus at once.
-        Same values either way: only numpy calls per step are saved.
+        Same values either way: only numpy calls per step are saved. The FMI functions are called
+        without ctypes' argument conversion (_bound), about half the cost of a call.
         """
         return self._set_calls(bus), self._get_calls(bus, offset)
 
     def _set_calls(self, bus: np.ndarray) -> list:
-        component, sets = self.fmu.component, []
+        sets = []
         for t, (group, source) in self.in_groups.items():
             setter = _TYPES[t][2]
             if t == "Real" and self.input_hook is None and _consecutive(source):
                 values, before = _bus_window(bus, int(source[0]), group.size), None
             else:
                 values, before = group.buffer, self._gather(bus, t, group, source)
-            sets.append((self.raw[setter], (component, group.vr, group.size, values), before, None, setter))
+            sets.append((*self._bound(setter, group, values), before, None, setter))
         return sets
 
     def _get_calls(self, bus: np.ndarray, offset: int) -> list:
-        component, gets = self.fmu.component, []
+        gets = []
         real = self.out_groups.get("Real")
         if real is not None:
             values = _bus_window(bus, offset, real.size)
-            gets.append(
-                (self.raw["fmi2GetReal"], (component, real.vr, real.size, values), None, None, "fmi2GetReal")
-            )
+            gets.append((*self._bound("fmi2GetReal", real, values), None, None, "fmi2GetReal"))
         integers = [(t, g) for t, g in self.out_groups.items() if t != "Real"]
         if not integers:
             return gets
@@ -311,12 +310,18 @@ class _Slave:
         for t, group in integers:
             getter = _TYPES[t][1]
             window = (fmi2Integer * group.size).from_buffer(shared, 4 * position)
-            gets.append((self.raw[getter], (component, group.vr, group.size, window), None, None, getter))
+            gets.append((*self._bound(getter, group, window), None, None, getter))
             position += group.size
         first = offset + (real.size if real is not None else 0)
         target = bus[first : first + len(shared)]
         gets[-1] = (*gets[-1][:3], lambda: target.__setitem__(slice(None), shared), gets[-1][4])
         return gets
+
+    def _bound(self, function: str, group: _Group, values: ctypes.Array) -> tuple[Callable[..., int], tuple]:
+        """fmi2Set*/fmi2Get* ``function`` for ``group`` and its ``values`` array, as an unconverted
+        C call (roadmu/fmi/fmpy_raw.py) and its arguments in their C types."""
+        arguments = (ctypes.c_void_p(self.fmu.component), group.vr, ctypes.c_size_t(group.size), values)
+        return unconverted(self.raw[function]), arguments
 
     def _gather(
         self, bus: np.ndarray, kind: str, group: _Group, source: np.ndarray
@@ -512,7 +517,9 @@ class CoSimulation:
             slave_sets, slave_gets = slave.step_calls(bus, offset)
             sets += [(slave, *call) for call in slave_sets]
             gets += [(slave, *call) for call in slave_gets]
-        steppers = [(s, s.raw["fmi2DoStep"], s.fmu.component) for s in self.slaves]
+        steppers = [
+            (s, unconverted(s.raw["fmi2DoStep"]), ctypes.c_void_p(s.fmu.component)) for s in self.slaves
+        ]
         return sets, steppers, gets
 
     def _step_loop(
@@ -531,6 +538,7 @@ class CoSimulation:
         """
         h, decimation = self.step, self.decimation
         sets, steppers, gets = self._bound_calls(bus, offsets)
+        step_size = ctypes.c_double(h)
         n_ext = 0 if ext is None else ext.shape[1]
         clock = times.tolist()
         row = 1
@@ -542,8 +550,9 @@ class CoSimulation:
                 status = function(*arguments)
                 if status:
                     slave.check(status, label, t)
+            now = ctypes.c_double(t)
             for slave, do_step, component in steppers:
-                status = do_step(component, t, h, 1)
+                status = do_step(component, now, step_size, 1)
                 if status:
                     slave.check(status, "fmi2DoStep", t)
             for slave, function, arguments, _, after, label in gets:

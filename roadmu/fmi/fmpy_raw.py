@@ -11,6 +11,7 @@ is constructed). Should fmpy rename it, this module is the only place to change
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Callable, Mapping
 
 import fmpy
@@ -28,3 +29,16 @@ def raw_functions(slave: FMU2Slave) -> Mapping[str, Callable[..., int]]:
         raise RuntimeError(
             f"fmpy {fmpy.__version__} keeps no FMU2Slave._functions; update roadmu/fmi/fmpy_raw.py"
         ) from None
+
+
+def unconverted(function: Callable[..., int]) -> Callable[..., int]:
+    """The C function behind ``function`` (one of :func:`raw_functions`) called without ctypes'
+    per-call argument conversion, for hot loops: about half the cost of a call (0.36 against
+    0.78 us for an fmi2GetReal of four values, measured here).
+
+    The caller must pass ctypes objects of exactly the C parameter types (``c_void_p`` for the
+    component, ``c_size_t`` for a count, ``c_double`` for a time, ctypes arrays for pointers); only
+    Python ints may stand for C ``int`` parameters such as fmi2Boolean. The result is the fmi2Status
+    as an int.
+    """
+    return ctypes.CFUNCTYPE(ctypes.c_int)(ctypes.cast(function, ctypes.c_void_p).value)
