@@ -1,15 +1,22 @@
-"""Instructions per communication step of FMUs in the fmpy master loop, counted by callgrind.
+"""Instructions per communication step, counted by callgrind: the estimator FMUs against their empty
+twins in the fmpy loop, and the closed co-simulation with and without an estimator.
 
-Wall-clock figures on a shared machine swing with its load; instruction counts do not. Each FMU is
-stepped over the benchmark trace in a fresh interpreter under ``valgrind --tool=callgrind``, once
-for N and once for 2N steps (the same five FMI calls per step as roadmu bench's fmpy loop); the
-difference divided by N is the cost of one step without the start-up. Prints instructions per
-step per FMU and the ratios of the estimators to their empty baselines.
+Wall-clock figures on a shared machine swing with its load; instruction counts do not. Every
+measurement runs in a fresh interpreter under ``valgrind --tool=callgrind``, once for N and once for
+2N steps; the difference divided by N is the cost of one step without the start-up.
 
-    python benchmarks/bench_step_instructions.py [--steps N] [--fmu-dir build/fmus]
+- fmpy loop: each FMU gets the five FMI calls per step of ``roadmu bench``'s loop
+  (roadmu/bench/fmu_loop.py) over the benchmark trace; the Python FMU also at input set 7 when its
+  weights ship;
+- closed loop (``--closed-loop``): roadmu/cosim.py's CoSimulation of asphalt_80 at 1 ms, the
+  vehicle alone, with EmptyC and with FrictionEstimatorNative (N steps = N ms simulated).
 
-Instructions are not time (a cache miss or a division costs more than an add), but for the same
-interpreter on the same machine the ratio tracks the time ratio that `roadmu bench` measures.
+    python benchmarks/bench_step_instructions.py [--steps N] [--closed-loop] [--fmu-dir build/fmus]
+
+Each callgrind run takes about a minute (valgrind runs Python some 50x slower), so the default
+(N = 2000, loop only) takes about 10 minutes, ``--closed-loop`` adds six runs. Instructions are not
+time (a cache miss or a division costs more than an add, and the estimator's grid steps run on cold
+caches between the FMI calls), but they are the load-free check of the ratios `roadmu bench` times.
 """
 
 from __future__ import annotations
@@ -20,23 +27,32 @@ import subprocess
 import sys
 import tempfile
 import textwrap
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from roadmu.bench.report import PYTHON_WEIGHTS
 from roadmu.bench.trace import catalogue_trace
 
 REPO = Path(__file__).resolve().parents[1]
 PAIRS = (("FrictionEstimator", "EmptyPython"), ("FrictionEstimatorNative", "EmptyC"))
+SET_7 = "FrictionEstimator, input set 7"
+CLOSED_LOOPS = {
+    "VehicleDynamics alone": (),
+    "+ EmptyC": ("EmptyC",),
+    "+ FrictionEstimatorNative": ("FrictionEstimatorNative",),
+}
 
-_DRIVER = textwrap.dedent(
+_LOOP_DRIVER = textwrap.dedent(
     """
     import os, sys
     from pathlib import Path
     import numpy as np
     from roadmu.bench.fmu_loop import TimedFmu
     trace = np.load(sys.argv[2])[: int(sys.argv[3])]
-    fmu = TimedFmu(Path(sys.argv[1]), "count")
+    parameters = {"input_set": int(sys.argv[4])} if len(sys.argv) > 4 else None
+    fmu = TimedFmu(Path(sys.argv[1]), "count", parameters)
     for k, values in enumerate(trace.tolist()):
         fmu.step(k * 1e-3, 1e-3, values)
     sys.stdout.flush()
@@ -44,48 +60,92 @@ _DRIVER = textwrap.dedent(
     """
 )
 
+_CLOSED_DRIVER = textwrap.dedent(
+    """
+    import os, sys
+    from pathlib import Path
+    from roadmu.cosim import Component, CoSimulation
+    from roadmu.scenarios import load_catalogue
+    scenario = load_catalogue()["asphalt_80"]
+    fmus = [Component(Path(sys.argv[1]), name="VehicleDynamics")] + [Component(Path(p)) for p in sys.argv[3:]]
+    with CoSimulation(fmus, step=1e-3) as cosim:
+        cosim.run(int(sys.argv[2]) * 1e-3, scenario.signals, {"VehicleDynamics": scenario.parameters})
+    sys.stdout.flush()
+    os._exit(0)
+    """
+)
 
-def instructions(fmu: Path, trace: Path, steps: int, work: Path) -> int:
-    """Instructions callgrind counts for a whole run of ``steps`` steps of ``fmu``."""
-    driver = work / "driver.py"
-    driver.write_text(_DRIVER)
-    out = work / f"callgrind.{fmu.stem}.{steps}"
-    command = [
-        "valgrind",
-        "--tool=callgrind",
-        f"--callgrind-out-file={out}",
-        sys.executable,
-        str(driver),
-        str(fmu),
-        str(trace),
-        str(steps),
-    ]
-    result = subprocess.run(command, capture_output=True, text=True, cwd=REPO)
+
+def instructions(driver: str, arguments: list[str], work: Path) -> int:
+    """Instructions callgrind counts for a whole run of ``driver`` (Python source) with ``arguments``."""
+    script = work / "driver.py"
+    script.write_text(driver)
+    command = ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable, str(script)]
+    result = subprocess.run([*command, *arguments], capture_output=True, text=True, cwd=REPO)
     match = re.search(r"Collected : (\d+)", result.stderr)
     if result.returncode != 0 or match is None:
-        raise RuntimeError(f"callgrind failed for {fmu.name}:\n{result.stderr[-2000:]}")
+        raise RuntimeError(f"callgrind failed for {arguments}:\n{result.stderr[-2000:]}")
     return int(match.group(1))
+
+
+def per_step(driver: str, arguments: list[str], steps: int, work: Path) -> float:
+    """Instructions of one step: the runs of 2N and N steps (``arguments`` with {steps}) differ by N."""
+    once, twice = (
+        instructions(driver, [a.format(steps=n) for a in arguments], work) for n in (steps, 2 * steps)
+    )
+    return (twice - once) / steps
+
+
+def ships_set_7(fmu: Path) -> bool:
+    with zipfile.ZipFile(fmu) as archive:
+        return f"{PYTHON_WEIGHTS}/input_set_7.npz" in archive.namelist()
+
+
+def loop_rows(fmu_dir: Path, steps: int, work: Path) -> dict[str, float]:
+    trace = work / "trace.npy"
+    np.save(trace, catalogue_trace(fmu_dir / "VehicleDynamics.fmu", 1e-3, max_steps=2 * steps))
+    runs = {name: [str(fmu_dir / f"{name}.fmu")] for pair in PAIRS for name in pair}
+    if ships_set_7(fmu_dir / "FrictionEstimator.fmu"):
+        runs[SET_7] = [str(fmu_dir / "FrictionEstimator.fmu"), "7"]
+    counts = {}
+    for name, (fmu, *rest) in runs.items():
+        counts[name] = per_step(_LOOP_DRIVER, [fmu, str(trace), "{steps}", *rest], steps, work)
+        print(f"  fmpy loop: {name:<44}{counts[name]:>10.0f}", flush=True)
+    return counts
+
+
+def closed_rows(fmu_dir: Path, steps: int, work: Path) -> dict[str, float]:
+    counts = {}
+    for label, downstream in CLOSED_LOOPS.items():
+        fmus = [str(fmu_dir / f"{name}.fmu") for name in downstream]
+        counts[label] = per_step(
+            _CLOSED_DRIVER, [str(fmu_dir / "VehicleDynamics.fmu"), "{steps}", *fmus], steps, work
+        )
+        print(f"  closed loop: {label:<42}{counts[label]:>10.0f}", flush=True)
+    return counts
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("--steps", type=int, default=3000, help="N (default: %(default)s)")
+    parser.add_argument("--steps", type=int, default=2000, help="N (default: %(default)s)")
+    parser.add_argument("--closed-loop", action="store_true", help="also count the closed co-simulations")
     parser.add_argument("--fmu-dir", type=Path, default=REPO / "build" / "fmus")
     args = parser.parse_args()
+    if args.steps < 1:
+        parser.error("--steps must be >= 1")
+    print("instructions per step (callgrind)")
     with tempfile.TemporaryDirectory(prefix="roadmu-instructions-") as tmp:
-        work = Path(tmp)
-        trace = work / "trace.npy"
-        np.save(trace, catalogue_trace(args.fmu_dir / "VehicleDynamics.fmu", 1e-3, max_steps=2 * args.steps))
-        per_step = {}
-        for name in sorted({name for pair in PAIRS for name in pair}):
-            fmu = args.fmu_dir / f"{name}.fmu"
-            once, twice = (instructions(fmu, trace, n, work) for n in (args.steps, 2 * args.steps))
-            per_step[name] = (twice - once) / args.steps
-            print(f"{name:<28}{per_step[name]:>12.0f} instructions / step", flush=True)
-    for estimator, empty in PAIRS:
-        print(f"{estimator} / {empty}: {per_step[estimator] / per_step[empty]:.3f}")
+        loop = loop_rows(args.fmu_dir, args.steps, Path(tmp))
+        closed = closed_rows(args.fmu_dir, args.steps, Path(tmp)) if args.closed_loop else {}
+    print("ratios")
+    for estimator, empty in (*PAIRS, *(((SET_7, "EmptyPython"),) if SET_7 in loop else ())):
+        print(f"  {estimator} / {empty}: {loop[estimator] / loop[empty]:.3f}")
+    alone = closed.get("VehicleDynamics alone")
+    for label, count in closed.items():
+        if label != "VehicleDynamics alone":
+            print(f"  closed loop, VehicleDynamics {label} / alone: {count / alone:.3f}")
     return 0
 
 

@@ -6,10 +6,11 @@ calls are timed separately, and the order of the FMUs rotates from step to step 
 same machine load. An FMU without the estimator inputs
 (EmptyC has one input, ``u``) gets its first input set 10 times.
 
-The calls go through FMU2Slave's ctypes functions with value-reference and value buffers built once,
-as roadmu/cosim.py does: fmpy's convenience wrappers (``slave.getBoolean(...)``) build ctypes arrays
-and Python lists per call, a cost that grows with the number of values and would make an FMU with
-15 outputs look dearer than EmptyC with one for reasons that are not its own.
+The calls go to the FMU's C functions without ctypes' argument conversion, with value-reference and
+value buffers built once, as roadmu/cosim.py does (roadmu/fmi/fmpy_raw.py, ``unconverted``): fmpy's
+convenience wrappers (``slave.getBoolean(...)``) build ctypes arrays and Python lists per call, a
+cost that grows with the number of values and would make an FMU with 15 outputs look dearer than
+EmptyC with one for reasons that are not its own.
 """
 
 from __future__ import annotations
@@ -26,10 +27,11 @@ from fmpy.fmi2 import FMU2Slave, fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueRe
 
 from roadmu.bench.trace import INPUT_NAMES
 from roadmu.fmi import fmi_logging, pythonfmu_exit
-from roadmu.fmi.fmpy_raw import raw_functions
+from roadmu.fmi.fmpy_raw import raw_functions, unconverted
 
 KINDS = ("Real", "Integer", "Boolean")
 _CTYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
+_GETTERS = tuple(f"fmi2Get{kind}" for kind in KINDS)
 
 
 def _refs(values: list[int]) -> ctypes.Array:
@@ -69,10 +71,16 @@ class TimedFmu:
             self.slave.setInteger([refs[name] for name in parameters], list(parameters.values()))
         self.slave.enterInitializationMode()
         self.slave.exitInitializationMode()
-        functions, component = raw_functions(self.slave), self.slave.component
-        self._set = (functions["fmi2SetReal"], component, self.input_refs, len(input_refs), self.input_values)
+        raw = raw_functions(self.slave)
+        functions = {name: unconverted(raw[name]) for name in ("fmi2SetReal", "fmi2DoStep", *_GETTERS)}
+        component = ctypes.c_void_p(self.slave.component)
+        count = ctypes.c_size_t(len(input_refs))
+        self._set = (functions["fmi2SetReal"], component, self.input_refs, count, self.input_values)
         self._do_step = functions["fmi2DoStep"]
-        self._gets = [(functions[name], component, vrs, n, buffer) for name, vrs, n, buffer in self.outputs]
+        self._gets = [
+            (functions[name], component, vrs, ctypes.c_size_t(n), buffer)
+            for name, vrs, n, buffer in self.outputs
+        ]
         self.elapsed = 0.0
         self.worst_status = 0
 
@@ -81,7 +89,7 @@ class TimedFmu:
         start = time.perf_counter()
         buffer[:] = values
         status = set_real(component, vrs, n, buffer)
-        status |= self._do_step(component, t, h, 1)
+        status |= self._do_step(component, ctypes.c_double(t), ctypes.c_double(h), 1)
         for get, component, vrs, n, buffer in self._gets:
             status |= get(component, vrs, n, buffer)
         self.elapsed += time.perf_counter() - start
