@@ -196,3 +196,27 @@ def test_sensor_noise_is_reproducible_from_its_seed(vehicle_fmu):
     np.testing.assert_array_equal(a["vx"], b["vx"])
     assert not np.array_equal(a["vx"], c["vx"])
     assert np.std(a["vx"] - a["vx_true"]) == pytest.approx(0.05, rel=0.15)
+
+
+def _vx_noise(run: np.ndarray) -> dict[float, float]:
+    """Measured minus true vx by output time [s] (rounded to 1 us), where the sensor does not clip."""
+    moving = run["vx_true"] > 1.0
+    times = np.round(run["time"][moving], 6)
+    return dict(zip(times.tolist(), (run["vx"] - run["vx_true"])[moving].tolist(), strict=True))
+
+
+def test_the_noise_at_a_time_does_not_depend_on_the_communication_step(vehicle_fmu):
+    # Sensor noise lives on a 1 ms grid of simulation time (noise.h): a 7 ms or 10 ms step shows at
+    # t the noise the 1 ms run shows there, a 0.5 ms step holds the noise of the grid point before it.
+    noisy = dict(noise_vx=0.05, noise_omega=0.1, noise_p=0.3, v0=20.0, stop_time=1.4, noise_seed=5)
+    reference = _vx_noise(brake_run(vehicle_fmu, step=1e-3, **noisy))
+    for step in (7e-3, 1e-2):
+        coarse = _vx_noise(brake_run(vehicle_fmu, step=step, **noisy))
+        assert len(coarse) > 100
+        gaps = [abs(noise - reference[t]) for t, noise in coarse.items()]
+        assert max(gaps) <= 1e-12, step  # the vx values differ (other driver-input sampling), the noise not
+    fine = _vx_noise(brake_run(vehicle_fmu, step=5e-4, **noisy))
+    held = [t for t in fine if round(t * 1e3 % 1, 3) == 0.5 and round(t - 5e-4, 6) in fine]
+    assert len(held) > 500
+    assert max(abs(fine[t] - fine[round(t - 5e-4, 6)]) for t in held) <= 1e-12
+    assert np.std(list(reference.values())) == pytest.approx(0.05, rel=0.15)

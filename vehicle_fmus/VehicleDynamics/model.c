@@ -315,27 +315,39 @@ static void substep(ModelData *model, double dt)
 
 /* ---------------------------------------------------------------- outputs */
 
-static double measured(NoiseSource *noise, double value, double sigma)
+static double measured(double value, double sigma, double z)
 {
-    double sample = sigma > 0.0 ? value + sigma * noise_gaussian(noise) : value;
+    double sample = sigma > 0.0 ? value + sigma * z : value;
     return sample > 0.0 ? sample : 0.0; /* speed and pressure sensors report magnitudes */
+}
+
+/* The noise level of each channel of noise.h: vx, then omega and p of each wheel. */
+static void noise_sigmas(const ModelVariables *v, double sigma[NOISE_CHANNELS])
+{
+    int i;
+    sigma[0] = v->noise_vx;
+    for (i = 0; i < N_WHEELS; i++) {
+        sigma[1 + 2 * i] = v->noise_omega;
+        sigma[2 + 2 * i] = v->noise_p;
+    }
 }
 
 static void write_outputs(ModelData *model)
 {
     ModelVariables *v = &model->var;
     const VehicleState *s = &model->state;
+    const double *z = model->noise.z;
     double *omega_out[N_WHEELS] = {&v->omega_fl, &v->omega_fr, &v->omega_rl, &v->omega_rr};
     double *p_out[N_WHEELS] = {&v->p_fl, &v->p_fr, &v->p_rl, &v->p_rr};
     double *mu_out[N_WHEELS] = {&v->mu_fl, &v->mu_fr, &v->mu_rl, &v->mu_rr};
     double *slip_out[N_WHEELS] = {&v->slip_fl, &v->slip_fr, &v->slip_rl, &v->slip_rr};
     int i, abs_active = 0;
 
-    v->vx = measured(&model->noise, s->vx, v->noise_vx);
+    v->vx = measured(s->vx, v->noise_vx, z[0]);
     v->vx_true = s->vx;
     for (i = 0; i < N_WHEELS; i++) {
-        *omega_out[i] = measured(&model->noise, s->omega[i], v->noise_omega);
-        *p_out[i] = measured(&model->noise, s->brake[i].pressure, v->noise_p);
+        *omega_out[i] = measured(s->omega[i], v->noise_omega, z[1 + 2 * i]);
+        *p_out[i] = measured(s->brake[i].pressure, v->noise_p, z[2 + 2 * i]);
         *mu_out[i] = s->mu[i];
         *slip_out[i] = s->slip[i];
         if (s->brake[i].phase != ABS_OFF) abs_active = 1;
@@ -361,13 +373,15 @@ fmi2Status model_initialize(ModelData *model, const FmuLogger *log)
 {
     ModelVariables *v = &model->var;
     VehicleState *s = &model->state;
+    double sigma[NOISE_CHANNELS];
     int i;
     if (check_parameters(v, log) != fmi2OK) return fmi2Error;
     memset(s, 0, sizeof *s);
     s->vx = v->v0;
     for (i = 0; i < N_WHEELS; i++) s->omega[i] = v->v0 / rolling_radius(v, i); /* free rolling */
     update_road(v, s);
-    noise_seed(&model->noise, v->noise_seed);
+    noise_sigmas(v, sigma);
+    sensor_noise_start(&model->noise, v->noise_seed, sigma);
     write_outputs(model);
     return fmi2OK;
 }
@@ -380,7 +394,7 @@ fmi2Status model_do_step(ModelData *model, double time, double step, const FmuLo
      * trajectories drift apart; with it, every importer computes the same trajectory. */
     double quantised = step >= 1e-9 ? floor(step * 1e9 + 0.5) * 1e-9 : step;
     int n = (int)ceil(quantised / SUBSTEP * (1.0 - 1e-12));
-    double dt;
+    double dt, sigma[NOISE_CHANNELS];
     int k;
     if (n < 1) n = 1;
     dt = quantised / n;
@@ -389,6 +403,8 @@ fmi2Status model_do_step(ModelData *model, double time, double step, const FmuLo
         fmu_log(log, fmi2Error, "logStatusError", "the vehicle state became non-finite at t = %g s", time + step);
         return fmi2Error;
     }
+    noise_sigmas(&model->var, sigma);
+    sensor_noise_at(&model->noise, time, time + step, sigma);
     write_outputs(model);
     return fmi2OK;
 }

@@ -29,7 +29,7 @@ typedef struct {
 typedef struct {
     ModelVariables var;
     VehicleState state;
-    NoiseSource noise;
+    SensorNoise noise;
 } ModelData;
 
 #endif
