@@ -1,13 +1,17 @@
-"""How much the estimate depends on the communication step: the in-process estimator (the same code as
-both estimator FMUs, which agree within 1e-6) replayed over a recorded vehicle run at step patterns.
+"""How much the estimate depends on the communication step, open loop and closed loop.
 
     python -m roadmu.step_dependence [--scenario asphalt_80 split_25 ...]
 
-The vehicle FMU's outputs are recorded at 0.5 ms, so every pattern starts its steps on recorded
-samples, as a master holding the vehicle's latest outputs does. For each pattern it prints the
+Open loop: the in-process estimator (the same code as both estimator FMUs, which agree within 1e-6)
+replayed over a recorded vehicle run at step patterns. The vehicle FMU's outputs are recorded at
+0.5 ms, so every pattern starts its steps on recorded samples, as a master holding the vehicle's
+latest outputs does; the vehicle's sensor noise lives on a 1 ms time grid (its readme), so these are
+the samples a vehicle stepped with the pattern shows too. Closed loop: the vehicle and the native
+estimator FMU co-simulated at constant steps (both FMUs step with it). For each pattern it prints the
 largest |mu_hat - mu_hat of the 1 ms run| and the share of compared samples beyond 0.05, outside the
 first 0.3 s after each braking onset, on the noisy catalogue run, on the same run without sensor
-noise, and, as the yardstick of what noise alone does, the 1 ms run with another noise seed.
+noise (open loop), and, as the yardstick of what noise alone does, the 1 ms run with another noise
+seed.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ import numpy as np
 from roadmu.cosim import simulate_scenario
 from roadmu.estimator.estimator import FrictionEstimator
 from roadmu.estimator.inputs import WHEELS
-from roadmu.paths import VEHICLE_FMU
+from roadmu.paths import FMU_DIR, VEHICLE_FMU
 from roadmu.scenarios import get_scenario
 
 INPUT_NAMES = ("vx", *(f"omega_{w}" for w in WHEELS), *(f"p_{w}" for w in WHEELS), "mass")
@@ -42,7 +46,9 @@ PATTERNS = {
     "20 ms": [2e-2],
     "1/7/3/0.5 ms": [1e-3, 7e-3, 3e-3, 5e-4],
 }
+CLOSED_LOOP_STEPS = {"0.5 ms": 5e-4, "2 ms": 2e-3, "5 ms": 5e-3, "7 ms": 7e-3, "10 ms": 1e-2}
 NO_NOISE = {"noise_vx": 0.0, "noise_omega": 0.0, "noise_p": 0.0}
+NATIVE_ESTIMATOR_FMU = FMU_DIR / "FrictionEstimatorNative.fmu"
 
 
 def record(vehicle_fmu: str | Path, scenario: str, **parameters) -> np.ndarray:
@@ -116,21 +122,31 @@ def departure(result: np.ndarray, reference: np.ndarray, trace: np.ndarray) -> t
     return float(gaps.max()), float((gaps > BAND).mean())
 
 
-def study(vehicle_fmu: str | Path, scenario: str) -> list[tuple[str, str, float, float]]:
-    """Rows (signals, pattern, max departure, share beyond BAND) for one scenario."""
+def closed_loop(vehicle_fmu: str | Path, estimator_fmu: str | Path, scenario: str, step: float) -> np.ndarray:
+    """The co-simulation of catalogue ``scenario``, vehicle and estimator stepping at ``step`` [s]."""
+    return simulate_scenario(get_scenario(scenario), vehicle_fmu, [estimator_fmu], step=step)
+
+
+def study(
+    vehicle_fmu: str | Path, scenario: str, estimator_fmu: str | Path = NATIVE_ESTIMATOR_FMU
+) -> list[tuple[str, str, str, float, float]]:
+    """Rows (loop, signals, pattern, max departure, share beyond BAND) for one scenario."""
     noise_seed = int(get_scenario(scenario).parameters.get("noise_seed", 0))
     rows = []
     for signals, parameters in (("noisy", {}), ("noise-free", NO_NOISE)):
         trace = record(vehicle_fmu, scenario, **parameters)
         reference = run_estimator(step_starts(trace, [1e-3]))
         for label, pattern in PATTERNS.items():
-            rows.append(
-                (signals, label, *departure(run_estimator(step_starts(trace, pattern)), reference, trace))
-            )
+            result = run_estimator(step_starts(trace, pattern))
+            rows.append(("open", signals, label, *departure(result, reference, trace)))
         if signals == "noisy":
             other = record(vehicle_fmu, scenario, noise_seed=noise_seed + 1000)
             result = run_estimator(step_starts(other, [1e-3]))
-            rows.append(("noisy", "1 ms, other noise seed", *departure(result, reference, trace)))
+            rows.append(("open", "noisy", "1 ms, other noise seed", *departure(result, reference, trace)))
+    reference = closed_loop(vehicle_fmu, estimator_fmu, scenario, 1e-3)
+    for label, step in CLOSED_LOOP_STEPS.items():
+        result = closed_loop(vehicle_fmu, estimator_fmu, scenario, step)
+        rows.append(("closed", "noisy", label, *departure(result, reference, reference)))
     return rows
 
 
@@ -141,11 +157,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not args.vehicle_dynamics.is_file():
         parser.error(f"{args.vehicle_dynamics} does not exist: run python build.py first")
-    print("| scenario | signals | steps | max |mu_hat - 1 ms| | share > 0.05 |")
-    print("| --- | --- | --- | --- | --- |")
+    if not NATIVE_ESTIMATOR_FMU.is_file():
+        parser.error(f"{NATIVE_ESTIMATOR_FMU} does not exist: run python build.py first")
+    print("| scenario | loop | signals | steps | max |mu_hat - 1 ms| | share > 0.05 |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for scenario in args.scenario:
-        for signals, label, largest, share in study(args.vehicle_dynamics, scenario):
-            print(f"| {scenario} | {signals} | {label} | {largest:.3f} | {share:.1%} |")
+        for loop, signals, label, largest, share in study(args.vehicle_dynamics, scenario):
+            print(f"| {scenario} | {loop} | {signals} | {label} | {largest:.3f} | {share:.1%} |")
     return 0
 
 

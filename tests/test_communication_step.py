@@ -1,9 +1,13 @@
 """Any communication step: the estimator holds a step's inputs and samples every grid point inside it,
 so 1 and 10 ms steps sample exactly as before, other steps and mixed patterns stay close to the 1 ms
-run, Python and C agree at every step pattern, and a step longer than sample_time is warned about once.
+run on clean signals, Python and C agree at every step pattern, and a step longer than sample_time is
+warned about once. With the catalogue's sensor noise: steps on the 10 ms sample grid give the 1 ms run,
+open loop exactly and closed loop (vehicle and estimator stepping together) but for a few samples; steps
+off the grid do not stay within 0.05 (a strict xfail says why).
 
 Inputs: the vehicle FMU's outputs recorded at 0.5 ms, so every step pattern below starts its steps on
-recorded samples (a master holding the vehicle's latest outputs).
+recorded samples (a master holding the vehicle's latest outputs; the vehicle's noise lives on a 1 ms
+time grid, so a vehicle stepped with the pattern shows the same samples).
 """
 
 from __future__ import annotations
@@ -17,11 +21,13 @@ from roadmu.estimator.estimator import FrictionEstimator, long_step_warning
 from roadmu.replay import run_fmu
 from roadmu.step_dependence import (
     BAND,
+    CLOSED_LOOP_STEPS,
     INPUT_NAMES,
     NO_NOISE,
     OUTPUTS,
     PATTERNS,
     WHEELS,
+    closed_loop,
     departure,
     record,
     run_estimator,
@@ -52,6 +58,49 @@ def largest_departure(trace: np.ndarray, pattern: list[float], reference: np.nda
 @pytest.mark.parametrize("pattern", ["0.5 ms", "3 ms", "7 ms", "20 ms", "1/7/3/0.5 ms"])
 def test_the_estimate_does_not_depend_on_the_step_on_clean_signals(traces, clean_reference, pattern):
     assert largest_departure(traces["noise-free asphalt_80"], PATTERNS[pattern], clean_reference) <= BAND
+
+
+@pytest.fixture(scope="module")
+def noisy_reference(traces):
+    """The 1 ms run on the noisy split_25 trace."""
+    return run_python(step_starts(traces["noisy split_25"], [1e-3]))
+
+
+@pytest.mark.parametrize("pattern", ["0.5 ms", "10 ms"])
+def test_steps_on_the_sample_grid_give_the_1_ms_run_exactly_with_noise(traces, noisy_reference, pattern):
+    trace = traces["noisy split_25"]
+    assert departure(run_python(step_starts(trace, PATTERNS[pattern])), noisy_reference, trace) == (0.0, 0.0)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="white sensor noise: a 7 ms step samples the 10 ms grid with inputs of other times, hence other "
+    "noise samples (0.29 on split_25); the 1 ms run with another noise seed departs by as much (0.27)",
+)
+def test_a_step_off_the_sample_grid_stays_within_the_band_with_noise(traces, noisy_reference):
+    assert largest_departure(traces["noisy split_25"], PATTERNS["7 ms"], noisy_reference) <= BAND
+
+
+@pytest.fixture(scope="module")
+def closed_reference(vehicle_fmu, fmu_dir):
+    return closed_loop(vehicle_fmu, fmu_dir / "FrictionEstimatorNative.fmu", "split_25", 1e-3)
+
+
+@pytest.mark.parametrize("label", ["0.5 ms", "2 ms", "5 ms", "10 ms"])
+def test_closed_loop_steps_on_the_sample_grid_stay_with_the_1_ms_run_with_noise(
+    vehicle_fmu, fmu_dir, closed_reference, label
+):
+    # Both FMUs step at the step: the vehicle's noise at each grid point is the 1 ms run's (1 ms noise
+    # grid) and the estimator samples at the grid points, so what differs is the vehicle's sampling
+    # of the driver inputs. Measured on split_25: share beyond 0.05 0-0.8 %, largest 0.03 at 0.5 ms;
+    # before the noise was put on the time grid, 27-51 % of the samples were beyond it.
+    result = closed_loop(
+        vehicle_fmu, fmu_dir / "FrictionEstimatorNative.fmu", "split_25", CLOSED_LOOP_STEPS[label]
+    )
+    largest, share = departure(result, closed_reference, closed_reference)
+    assert share <= 0.02
+    if label == "0.5 ms":
+        assert largest <= BAND
 
 
 @pytest.mark.parametrize("step", [1e-3, 1e-2])
