@@ -45,13 +45,15 @@ def test_a_small_model_reaches_the_stated_accuracy_on_held_out_runs(small, train
     assert {name.split("_")[0] for name in held_out} == {"ice", "snow", "asphalt"}  # the fixture covers all
     table = {row["mu"]: row for row in validation_table(dataset, trained.arrays)}
     # Seeded, single-threaded and deterministic: this 24-run, 20-epoch model scores exactly this on the
-    # 6 runs it did not train on (measured: MAE 0.0634, 17.1 % outliers). The margins absorb only
+    # 6 runs it did not train on (measured: MAE 0.0658, 18.6 % outliers). The margins absorb only
     # float differences between CPUs; a change of features, training or grid moves the figures
-    # and must restate them here.
-    assert table["all"]["rows"] == 10556
-    assert table["all"]["mae"] == pytest.approx(0.0634, abs=0.002)
-    assert table["all"]["outlier_share"] == pytest.approx(0.171, abs=0.005)
-    for mu, mae in ((0.1, 0.0600), (0.35, 0.0770), (0.9, 0.0549)):
+    # and must restate them here. Restated when the vehicle's sensor noise moved onto a 1 ms time
+    # grid: the grid's 10 ms runs see other noise samples than one draw per step gave (was 10556
+    # rows, MAE 0.0634, 17.1 %).
+    assert table["all"]["rows"] == 10612
+    assert table["all"]["mae"] == pytest.approx(0.0658, abs=0.002)
+    assert table["all"]["outlier_share"] == pytest.approx(0.186, abs=0.005)
+    for mu, mae in ((0.1, 0.0633), (0.35, 0.0788), (0.9, 0.0542)):
         assert table[mu]["mae"] == pytest.approx(mae, abs=0.003), table[mu]
 
 
