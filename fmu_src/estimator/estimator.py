@@ -28,18 +28,11 @@ import numpy as np
 
 from .calibration import CALIBRATION_NAMES, PAPER_CAR
 from .domain import Domain
-from .features import (
-    FEATURE_NAMES,
-    INPUT_SET_FEATURES,
-    PAPER_FEATURE_NAMES,
-    FeatureExtractor,
-    FeatureParams,
-    process_sample,
-)
-from .inputs import MAX_QUEUED_MESSAGES, InputGuard, InputLimits, fault_message
+from .features import FEATURE_NAMES, INPUT_SET_FEATURES, PAPER_FEATURE_NAMES, FeatureParams
+from .inputs import CheckedSample, InputLimits
 from .network import WEIGHTS_DIR, Network, weights_path
+from .per_wheel import PerWheelEstimator
 from .road_class import UNKNOWN, road_class
-from .state import restore, snapshot
 
 INPUT_SETS = tuple(INPUT_SET_FEATURES)  # 4, 5, 6: the paper's; 7: with the physics features
 _EARLY = 1e-5  # fraction of a sample period: advance's shortcut stays clear of the grid tolerance
@@ -106,10 +99,8 @@ def long_step_warning(step: float, sample_time: float) -> str:
     )
 
 
-class FrictionEstimator:
+class FrictionEstimator(PerWheelEstimator):
     """Per-wheel road-friction estimator: raw signals in, mu estimates, validity and classes out."""
-
-    STATE_FIELDS = ("mu_hat", "estimated", "road_class", "valid", "in_domain", "fault_code")
 
     def __init__(self, params: EstimatorParams | None = None, weights_dir: str | Path | None = None) -> None:
         """``weights_dir`` holds the ``input_set_<n>.npz`` files (default: the package's weights/)."""
@@ -124,17 +115,9 @@ class FrictionEstimator:
             raise ValueError(
                 f"weights expect features {self.network.feature_names}, input_set needs {expected}"
             )
-        self.guard = InputGuard(self.params.input_limits())
         # Input set 7's physics features only where the network reads them.
-        physics = self.n_features > len(PAPER_FEATURE_NAMES)
-        self.extractor = FeatureExtractor(self.params.feature_params(), physics_features=physics)
-        self.mu_hat = np.full(4, float(self.params.mu_default))
-        self.estimated = np.zeros(4, dtype=bool)
-        self.road_class = np.full(4, UNKNOWN, dtype=np.int64)
-        self.valid = np.zeros(4, dtype=bool)
-        self.in_domain = np.ones(4, dtype=bool)
-        self.fault_code = 0
-        self.messages: list[tuple[str, str]] = [
+        super().__init__(self.params, physics_features=self.n_features > len(PAPER_FEATURE_NAMES))
+        self.messages = [
             ("warning", text)
             for text in self.domain.calibration_warnings(self.params.calibration(), path.name)
         ]
@@ -143,15 +126,10 @@ class FrictionEstimator:
         # mass, the features and which wheels are estimated; the last two change only on a refresh.
         self._domain_mass: float | None = None
 
-    def step(self, t: float, vx: float, omega, pressure, mass: float) -> int:
-        """Process the raw inputs at time ``t`` [s]; return the fault code (0: inputs plausible).
-
-        vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg], wheels in the order fl, fr, rl, rr.
-        """
+    def _update(self, sample: CheckedSample) -> np.ndarray:
+        """The network's estimate for the wheels whose features were refreshed; ``in_domain`` from
+        the present mass and features. Backed: the wheels the extractor publishes in this braking."""
         extractor = self.extractor
-        sample = process_sample(self.guard, extractor, t, vx, omega, pressure, mass)
-        if sample is None:  # between two points of the sample grid: nothing to do
-            return self.fault_code
         if extractor.any_updated:
             refreshed = extractor.updated
             mu = self.network(extractor.features[:, : self.n_features])
@@ -163,15 +141,7 @@ class FrictionEstimator:
             features = extractor.features[:, : self.n_features]
             self.in_domain = self.domain.in_domain(features, sample.mass, self.estimated)
             self._domain_mass = sample.mass
-        if extractor.braking:
-            n = extractor.params.buffer_length
-            usable = [ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)]
-            self.valid = extractor.published & np.array(usable) & self.in_domain
-        else:
-            self.valid = np.zeros(4, dtype=bool)
-        if sample.fault_code != self.fault_code:
-            self._report(t, sample.fault_code, sample.problems)
-        return sample.fault_code
+        return extractor.published
 
     def advance(self, t: float, h: float, vx: float, omega, pressure, mass: float) -> int:
         """One communication step [t, t + h) [s] with the inputs set before it (as :meth:`step`).
@@ -197,27 +167,6 @@ class FrictionEstimator:
             return self.fault_code
         return self.step(t, vx, omega, pressure, mass)
 
-    def _report(self, t: float, code: int, problems: list[str]) -> None:
-        self.fault_code = code
-        if len(self.messages) < MAX_QUEUED_MESSAGES:
-            self.messages.append(fault_message(t, code, problems, self.params.buffer_length))
-
-    def pop_messages(self) -> list[tuple[str, str]]:
-        """Return and clear the queued ``(level, text)`` messages."""
-        messages, self.messages = self.messages, []
-        return messages
-
-    def get_state(self) -> dict:
-        """A plain-data deep copy of everything that evolves (not the parameters or weights)."""
-        return {
-            "guard": self.guard.get_state(),
-            "extractor": self.extractor.get_state(),
-            "outputs": snapshot(self, self.STATE_FIELDS),
-        }
-
     def set_state(self, data: dict) -> None:
-        self.guard.set_state(data["guard"])
-        self.extractor.set_state(data["extractor"])
-        restore(self, self.STATE_FIELDS, data["outputs"])
+        super().set_state(data)
         self._domain_mass = None
-        self.messages = []

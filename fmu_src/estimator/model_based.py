@@ -2,8 +2,8 @@
 with forgetting, its peak reported once the data show saturation (pure Python + numpy).
 
 It has the network estimator's interface (same inputs, parameters but ``input_set``, outputs) and
-reuses its front end: the input guard (inputs.py), the sample grid, braking detection, window and
-buffers of eq. 1-4 (features.py, :func:`~.features.process_sample`). On every sample at which the
+shares its front end, validity, fault messages and state (per_wheel.py): the input guard
+(inputs.py), the sample grid, braking detection, window and buffers of eq. 1-4 (features.py). On every sample at which the
 front end refreshes a wheel's features (braking, inside the window, ``buffer_length`` clean
 samples), with the buffer means over the last N samples (slip ``s``, pressure ``P``, vehicle
 acceleration ``dVx``, the wheel's spin acceleration ``domega/dt``):
@@ -45,8 +45,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .features import FEATURE_NAMES, FeatureExtractor, process_sample
-from .inputs import MAX_QUEUED_MESSAGES, InputGuard, fault_message
+from .features import FEATURE_NAMES
+from .inputs import CheckedSample
+from .per_wheel import PerWheelEstimator
 from .physics import GRAVITY
 from .road_class import UNKNOWN, road_class
 from .state import restore, snapshot
@@ -63,7 +64,7 @@ MU_MAX = 1.5  # 1, estimates are clipped to [0, MU_MAX]
 _DVX, _SLIP, _P, _MU_USED = (FEATURE_NAMES.index(n) for n in ("dVx", "slip", "P", "mu_used"))
 
 
-class ModelBasedEstimator:
+class ModelBasedEstimator(PerWheelEstimator):
     """Per-wheel model-based friction estimator with the outputs of :class:`~.estimator.FrictionEstimator`.
 
     ``params`` is an :class:`~.estimator.EstimatorParams` (``input_set`` is not used).
@@ -77,18 +78,11 @@ class ModelBasedEstimator:
         "pressure_peak",
         "utilised_peak",
         "utilised",
-        "mu_hat",
-        "estimated",
-        "road_class",
-        "valid",
-        "in_domain",
-        "fault_code",
+        *PerWheelEstimator.OUTPUT_FIELDS,
     )
 
     def __init__(self, params) -> None:
-        self.params = params
-        self.guard = InputGuard(params.input_limits())
-        self.extractor = FeatureExtractor(params.feature_params())
+        super().__init__(params)
         self.bank = BurckhardtBank(forgetting=FORGETTING)
         self.was_braking = False
         self.hold = np.full(4, float(params.mu_default))
@@ -97,23 +91,11 @@ class ModelBasedEstimator:
         self.pressure_peak = np.zeros(4)  # recent largest mean pressure [bar], decaying with FORGETTING
         self.utilised_peak = np.zeros(4)  # recent largest utilised friction [1], decaying likewise
         self.utilised = np.zeros(4)  # latest mu_u [1]
-        self.mu_hat = np.full(4, float(params.mu_default))
-        self.estimated = np.zeros(4, dtype=bool)
-        self.road_class = np.full(4, UNKNOWN, dtype=np.int64)
-        self.valid = np.zeros(4, dtype=bool)
-        self.in_domain = np.ones(4, dtype=bool)
-        self.fault_code = 0
-        self.messages: list[tuple[str, str]] = []
 
-    def step(self, t: float, vx: float, omega, pressure, mass: float) -> int:
-        """Process the raw inputs at time ``t`` [s]; return the fault code (0: inputs plausible).
-
-        vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg], wheels in the order fl, fr, rl, rr.
-        """
+    def _update(self, sample: CheckedSample) -> np.ndarray:
+        """A new curve at each braking onset; the estimate of the refreshed wheels (module doc).
+        In domain: the wheels whose inputs are usable. Backed: the wheels identified in this braking."""
         extractor = self.extractor
-        sample = process_sample(self.guard, extractor, t, vx, omega, pressure, mass)
-        if sample is None:  # between two points of the sample grid: nothing to do
-            return self.fault_code
         if extractor.braking and not self.was_braking:  # onset: a new curve
             self.bank.reset(np.ones(4, dtype=bool))
             self.identified = np.zeros(4, dtype=bool)
@@ -124,21 +106,7 @@ class ModelBasedEstimator:
         if extractor.any_updated:
             self._estimate(extractor.updated)
         self.in_domain = np.array(sample.wheel_ok)
-        if extractor.braking:
-            n = extractor.params.buffer_length
-            usable = np.array(
-                [ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)]
-            )
-            self.valid = self.identified & usable & self.in_domain
-        else:
-            self.valid = np.zeros(4, dtype=bool)
-        if sample.fault_code != self.fault_code:
-            self.fault_code = sample.fault_code
-            if len(self.messages) < MAX_QUEUED_MESSAGES:
-                self.messages.append(
-                    fault_message(t, sample.fault_code, sample.problems, self.params.buffer_length)
-                )
-        return sample.fault_code
+        return self.identified
 
     def _estimate(self, refreshed: np.ndarray) -> None:
         features = self.extractor.features
@@ -183,23 +151,8 @@ class ModelBasedEstimator:
         self.estimated |= refreshed
         self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
 
-    def pop_messages(self) -> list[tuple[str, str]]:
-        """Return and clear the queued ``(level, text)`` messages."""
-        messages, self.messages = self.messages, []
-        return messages
+    def _own_state(self) -> dict:
+        return {"bank": snapshot(self.bank, BurckhardtBank.STATE_FIELDS)}
 
-    def get_state(self) -> dict:
-        """A plain-data deep copy of everything that evolves (not the parameters)."""
-        return {
-            "guard": self.guard.get_state(),
-            "extractor": self.extractor.get_state(),
-            "bank": snapshot(self.bank, BurckhardtBank.STATE_FIELDS),
-            "outputs": snapshot(self, self.STATE_FIELDS),
-        }
-
-    def set_state(self, data: dict) -> None:
-        self.guard.set_state(data["guard"])
-        self.extractor.set_state(data["extractor"])
+    def _restore_own_state(self, data: dict) -> None:
         restore(self.bank, BurckhardtBank.STATE_FIELDS, data["bank"])
-        restore(self, self.STATE_FIELDS, data["outputs"])
-        self.messages = []

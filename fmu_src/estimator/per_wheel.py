@@ -1,0 +1,102 @@
+"""What the network estimator (estimator.py) and the model-based reference (model_based.py) share:
+the front end, the per-wheel outputs and their validity, the fault messages and the state.
+
+A subclass says only how a sample refreshes the estimates (:meth:`PerWheelEstimator._update`):
+:meth:`PerWheelEstimator.step` runs the input guard and the eq. 1-4 front end
+(:func:`~.features.process_sample`), calls it on each point of the sample grid, and then sets
+``valid`` and the fault messages the same way for both estimators:
+
+- ``valid`` [per wheel]: while braking, the wheel's estimate is backed by this braking (the mask
+  ``_update`` returns), its last ``buffer_length`` samples and its present sample are usable, and it
+  is ``in_domain``; False outside braking;
+- a change of the fault code queues one ``(level, text)`` message (inputs.fault_message), at most
+  ``MAX_QUEUED_MESSAGES`` between two :meth:`pop_messages`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .features import FeatureExtractor, process_sample
+from .inputs import MAX_QUEUED_MESSAGES, CheckedSample, InputGuard, fault_message
+from .road_class import UNKNOWN
+from .state import restore, snapshot
+
+
+class PerWheelEstimator:
+    """Raw signals in; per wheel ``mu_hat``, ``estimated``, ``road_class``, ``valid``, ``in_domain``
+    and the ``fault_code`` out. ``params`` is an :class:`~.estimator.EstimatorParams`."""
+
+    OUTPUT_FIELDS = ("mu_hat", "estimated", "road_class", "valid", "in_domain", "fault_code")
+    STATE_FIELDS = OUTPUT_FIELDS  # a subclass puts its own evolving fields in front
+
+    def __init__(self, params, physics_features: bool = True) -> None:
+        """``physics_features``: the extractor also computes input set 7's (features.py)."""
+        self.params = params
+        self.guard = InputGuard(params.input_limits())
+        self.extractor = FeatureExtractor(params.feature_params(), physics_features=physics_features)
+        self.mu_hat = np.full(4, float(params.mu_default))
+        self.estimated = np.zeros(4, dtype=bool)
+        self.road_class = np.full(4, UNKNOWN, dtype=np.int64)
+        self.valid = np.zeros(4, dtype=bool)
+        self.in_domain = np.ones(4, dtype=bool)
+        self.fault_code = 0
+        self.messages: list[tuple[str, str]] = []
+
+    def _update(self, sample: CheckedSample) -> np.ndarray:
+        """Refresh the estimates and ``in_domain`` from a sample on the grid (the extractor has
+        processed it); return per wheel whether its estimate is backed by the current braking."""
+        raise NotImplementedError
+
+    def step(self, t: float, vx: float, omega, pressure, mass: float) -> int:
+        """Process the raw inputs at time ``t`` [s]; return the fault code (0: inputs plausible).
+
+        vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg], wheels in the order fl, fr, rl, rr.
+        """
+        extractor = self.extractor
+        sample = process_sample(self.guard, extractor, t, vx, omega, pressure, mass)
+        if sample is None:  # between two points of the sample grid: nothing to do
+            return self.fault_code
+        backed = self._update(sample)
+        if extractor.braking:
+            n = extractor.params.buffer_length
+            usable = [ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)]
+            self.valid = backed & np.array(usable) & self.in_domain
+        else:
+            self.valid = np.zeros(4, dtype=bool)
+        if sample.fault_code != self.fault_code:
+            self._report(t, sample.fault_code, sample.problems)
+        return sample.fault_code
+
+    def _report(self, t: float, code: int, problems: list[str]) -> None:
+        self.fault_code = code
+        if len(self.messages) < MAX_QUEUED_MESSAGES:
+            self.messages.append(fault_message(t, code, problems, self.params.buffer_length))
+
+    def pop_messages(self) -> list[tuple[str, str]]:
+        """Return and clear the queued ``(level, text)`` messages."""
+        messages, self.messages = self.messages, []
+        return messages
+
+    def _own_state(self) -> dict:
+        """A subclass's evolving parts beyond ``STATE_FIELDS`` (plain data), by name."""
+        return {}
+
+    def _restore_own_state(self, data: dict) -> None:
+        """Restore what :meth:`_own_state` returned."""
+
+    def get_state(self) -> dict:
+        """A plain-data deep copy of everything that evolves (not the parameters or weights)."""
+        return {
+            "guard": self.guard.get_state(),
+            "extractor": self.extractor.get_state(),
+            **self._own_state(),
+            "outputs": snapshot(self, self.STATE_FIELDS),
+        }
+
+    def set_state(self, data: dict) -> None:
+        self.guard.set_state(data["guard"])
+        self.extractor.set_state(data["extractor"])
+        self._restore_own_state(data)
+        restore(self, self.STATE_FIELDS, data["outputs"])
+        self.messages = []
