@@ -9,41 +9,17 @@
  * TRACE.csv: a header line, then rows "time,<inputs in INPUT_VRS order>". The host dlopens the
  * binary, instantiates it with a logger that prints to stderr, sets the inputs of row k, steps from
  * time[k] to time[k+1] and writes time[k+1] and every output to OUT.csv. Its stdout is one line of
- * JSON, which says among others whether libpython is mapped into the process.
+ * JSON, which says among others whether libpython is mapped into the process. Loading, stepping and
+ * logging: fmi2_host.h, shared with dll_host.c.
  */
-#define _GNU_SOURCE
-#include <dlfcn.h>
-#include <stdarg.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
+#include "fmi2_host.h"
 #include "host_layout.h"
 
 #define MAX_ROWS 200000
-
-static int warnings;
-
-static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
-                   fmi2String message, ...)
-{
-    va_list args;
-    (void)env;
-    if (status == fmi2Warning) warnings++;
-    fprintf(stderr, "[%s] %d %s: ", instance, (int)status, category);
-    va_start(args, message);
-    vfprintf(stderr, message, args);
-    va_end(args);
-    fprintf(stderr, "\n");
-}
-
-#define LOAD(name)                                                          \
-    name##TYPE *name = (name##TYPE *)dlsym(library, #name);                  \
-    if (!name) {                                                            \
-        fprintf(stderr, "missing symbol %s\n", #name);                      \
-        return 1;                                                           \
-    }
+#define COLUMNS (1 + N_INPUTS)
 
 static int python_mapped(void)
 {
@@ -57,77 +33,53 @@ static int python_mapped(void)
     return found;
 }
 
-int main(int argc, char **argv)
+/* Read every output of c and write them as one CSV row at time [s]: reals, booleans, integers. */
+static int write_outputs(const HostApi *api, fmi2Component c, double time, FILE *out)
 {
-    static double rows[MAX_ROWS][1 + N_INPUTS];
-    fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     fmi2Real real_out[N_REALS];
     fmi2Integer int_out[N_INTS];
     fmi2Boolean bool_out[N_BOOLS];
-    char header[1024];
-    long n = 0, k;
-    int i, warning_steps = 0;
-    FILE *in, *out;
-    void *library;
+    int i;
+    if (api->fmi2GetReal(c, REAL_VRS, N_REALS, real_out) != fmi2OK ||
+        api->fmi2GetInteger(c, INT_VRS, N_INTS, int_out) != fmi2OK ||
+        api->fmi2GetBoolean(c, BOOL_VRS, N_BOOLS, bool_out) != fmi2OK)
+        return 1;
+    fprintf(out, "%.17g", time);
+    for (i = 0; i < N_REALS; i++) fprintf(out, ",%.17g", real_out[i]);
+    for (i = 0; i < N_BOOLS; i++) fprintf(out, ",%d", bool_out[i] ? 1 : 0);
+    for (i = 0; i < N_INTS; i++) fprintf(out, ",%d", int_out[i]);
+    fprintf(out, "\n");
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static double rows[MAX_ROWS * COLUMNS];
+    long n, k;
+    int warning_steps = 0;
+    HostApi api;
+    FILE *out;
     fmi2Component c;
     if (argc != 6) {
         fprintf(stderr, "usage: %s BINARY.so GUID RESOURCE_URI TRACE.csv OUT.csv\n", argv[0]);
         return 2;
     }
-    library = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!library) {
-        fprintf(stderr, "dlopen: %s\n", dlerror());
-        return 1;
+    if (host_load(argv[1], &api)) return 1;
+    n = host_read_trace(argv[4], rows, COLUMNS, MAX_ROWS);
+    if (n < 1 || !(c = host_start(&api, argv[2], argv[3], fmi2True, rows[0]))) return 1;
+    out = fopen(argv[5], "w");
+    if (!out) return 1;
+    fprintf(out, "time,%s\n", OUTPUT_HEADER);
+    for (k = 0; k + 1 < n; k++) {
+        const double *row = &rows[k * COLUMNS], next_time = row[COLUMNS];
+        fmi2Status status = host_step(&api, c, INPUT_VRS, N_INPUTS, row, next_time);
+        if (status > fmi2Warning) return 1;
+        warning_steps += status == fmi2Warning;
+        if (write_outputs(&api, c, next_time, out)) return 1;
     }
-    {
-        LOAD(fmi2Instantiate)
-        LOAD(fmi2SetupExperiment)
-        LOAD(fmi2EnterInitializationMode)
-        LOAD(fmi2ExitInitializationMode)
-        LOAD(fmi2SetReal)
-        LOAD(fmi2DoStep)
-        LOAD(fmi2GetReal)
-        LOAD(fmi2GetInteger)
-        LOAD(fmi2GetBoolean)
-        LOAD(fmi2Terminate)
-        LOAD(fmi2FreeInstance)
-        in = fopen(argv[4], "r");
-        if (!in || !fgets(header, sizeof header, in)) return 1;
-        while (n < MAX_ROWS) {
-            int got = 0;
-            for (i = 0; i <= N_INPUTS; i++) got += fscanf(in, i ? ",%lf" : "%lf", &rows[n][i]);
-            if (got != N_INPUTS + 1) break;
-            n++;
-        }
-        fclose(in);
-        c = fmi2Instantiate("host", fmi2CoSimulation, argv[2], argv[3], &callbacks, fmi2False, fmi2True);
-        if (!c) return 1;
-        if (fmi2SetupExperiment(c, fmi2False, 0.0, rows[0][0], fmi2False, 0.0) != fmi2OK) return 1;
-        if (fmi2EnterInitializationMode(c) != fmi2OK || fmi2ExitInitializationMode(c) != fmi2OK) return 1;
-        out = fopen(argv[5], "w");
-        if (!out) return 1;
-        fprintf(out, "time,%s\n", OUTPUT_HEADER);
-        for (k = 0; k + 1 < n; k++) {
-            fmi2Status status;
-            if (fmi2SetReal(c, INPUT_VRS, N_INPUTS, &rows[k][1]) > fmi2Warning) return 1;
-            status = fmi2DoStep(c, rows[k][0], rows[k + 1][0] - rows[k][0], fmi2True);
-            if (status > fmi2Warning) return 1;
-            warning_steps += status == fmi2Warning;
-            if (fmi2GetReal(c, REAL_VRS, N_REALS, real_out) != fmi2OK ||
-                fmi2GetInteger(c, INT_VRS, N_INTS, int_out) != fmi2OK ||
-                fmi2GetBoolean(c, BOOL_VRS, N_BOOLS, bool_out) != fmi2OK)
-                return 1;
-            fprintf(out, "%.17g", rows[k + 1][0]);
-            for (i = 0; i < N_REALS; i++) fprintf(out, ",%.17g", real_out[i]);
-            for (i = 0; i < N_BOOLS; i++) fprintf(out, ",%d", bool_out[i] ? 1 : 0);
-            for (i = 0; i < N_INTS; i++) fprintf(out, ",%d", int_out[i]);
-            fprintf(out, "\n");
-        }
-        fclose(out);
-        fmi2Terminate(c);
-        fmi2FreeInstance(c);
-    }
+    fclose(out);
+    host_stop(&api, c);
     printf("{\"steps\": %ld, \"warning_steps\": %d, \"logged_warnings\": %d, \"python_mapped\": %d}\n", n - 1,
-           warning_steps, warnings, python_mapped());
+           warning_steps, host_warnings, python_mapped());
     return 0;
 }
