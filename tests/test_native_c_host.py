@@ -44,12 +44,10 @@ def _layout_header(md: fmpy.model_description.ModelDescription) -> str:
     )
 
 
-def test_c_host_runs_the_native_fmu_like_the_python_fmu(fmu_dir, vehicle_fmu, tmp_path):
-    native = fmu_dir / "FrictionEstimatorNative.fmu"
-    md = fmpy.read_model_description(str(native))
-    unzipped = Path(fmpy.extract(str(native), str(tmp_path / "fmu")))
-    (tmp_path / "host_layout.h").write_text(_layout_header(md))
-    host = tmp_path / "host"
+def _build_host(md: fmpy.model_description.ModelDescription, folder: Path) -> Path:
+    """native_c_host.c compiled with gcc against ``md``'s value references (host_layout.h)."""
+    (folder / "host_layout.h").write_text(_layout_header(md))
+    host = folder / "host"
     compiled = subprocess.run(
         [
             "gcc",
@@ -59,7 +57,7 @@ def test_c_host_runs_the_native_fmu_like_the_python_fmu(fmu_dir, vehicle_fmu, tm
             "-Wextra",
             "-Werror",
             f"-I{FMI2_HEADERS}",
-            f"-I{tmp_path}",
+            f"-I{folder}",
             str(HOST_SOURCE),
             "-o",
             str(host),
@@ -69,6 +67,33 @@ def test_c_host_runs_the_native_fmu_like_the_python_fmu(fmu_dir, vehicle_fmu, tm
         text=True,
     )
     assert compiled.returncode == 0, compiled.stderr
+    return host
+
+
+def _python_fmu_result(fmu: Path, trace: np.ndarray, folder: Path) -> np.ndarray:
+    """The Python FrictionEstimator FMU replayed over ``trace``, in a fresh process."""
+    np.save(folder / "trace.npy", trace)
+    rows = run_fresh(
+        f"""
+        import json
+        import numpy as np
+        from roadmu.replay import run_fmu
+        trace = np.load({str(folder / "trace.npy")!r})
+        result, _ = run_fmu({str(fmu)!r}, trace)
+        np.save({str(folder / "python.npy")!r}, result)
+        print(json.dumps(len(result)))
+        """
+    )
+    reference = np.load(folder / "python.npy")
+    assert rows == len(reference)
+    return reference
+
+
+def test_c_host_runs_the_native_fmu_like_the_python_fmu(fmu_dir, vehicle_fmu, tmp_path):
+    native = fmu_dir / "FrictionEstimatorNative.fmu"
+    md = fmpy.read_model_description(str(native))
+    unzipped = Path(fmpy.extract(str(native), str(tmp_path / "fmu")))
+    host = _build_host(md, tmp_path)
 
     trace = vehicle_trace(vehicle_fmu, "abs_snow_80")
     fault = (trace["time"] >= 3.0) & (trace["time"] < 3.2)
@@ -90,21 +115,9 @@ def test_c_host_runs_the_native_fmu_like_the_python_fmu(fmu_dir, vehicle_fmu, tm
     assert report["warning_steps"] == 1 and report["logged_warnings"] == 1
     assert "negative pressure" in run.stderr and "p_rl = -50 bar" in run.stderr
 
-    np.save(tmp_path / "trace.npy", trace)
-    python = run_fresh(
-        f"""
-        import json
-        import numpy as np
-        from roadmu.replay import run_fmu
-        trace = np.load({str(tmp_path / "trace.npy")!r})
-        result, _ = run_fmu({str(fmu_dir / "FrictionEstimator.fmu")!r}, trace)
-        np.save({str(tmp_path / "python.npy")!r}, result)
-        print(json.dumps(len(result)))
-        """
-    )
-    reference = np.load(tmp_path / "python.npy")
+    reference = _python_fmu_result(fmu_dir / "FrictionEstimator.fmu", trace, tmp_path)
     native_result = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
-    assert python == len(native_result)
+    assert len(reference) == len(native_result)
     outputs = [v.name for v in md.modelVariables if v.causality == "output"]
     for name in ["time", *outputs]:
         difference = np.abs(native_result[name] - reference[name].astype(float)).max()
