@@ -13,6 +13,7 @@ import pytest
 from fmpy.fmi2 import FMU2Slave
 from vehicle_runs import GRAVITY, brake_run, stopping_distance, uniform_road
 
+from roadmu.estimator.calibration import PAPER_CAR
 from roadmu.estimator.inputs import WHEELS
 from roadmu.fmi import fmi_logging
 from roadmu.paths import REPO_ROOT
@@ -144,7 +145,7 @@ def test_a_radius_error_shifts_free_rolling_omega_r_by_exactly_that_share(vehicl
     parameters = {f"radius_error_{w}": e for w, e in errors.items()}
     nominal = brake_run(vehicle_fmu, p_demand=0.0, v0=25.0, stop_time=1.0)
     shifted = brake_run(vehicle_fmu, p_demand=0.0, v0=25.0, stop_time=1.0, **parameters)
-    radius = 0.334
+    radius = PAPER_CAR["wheel_radius"]
     for wheel, error in errors.items():
         # at the start exactly free rolling: omega * R * (1 + error) = vx
         assert shifted[f"omega_{wheel}"][0] * radius == pytest.approx(25.0 / (1 + error), rel=1e-12)
@@ -164,8 +165,18 @@ def test_a_radius_error_leaves_the_stop_to_the_road(vehicle_fmu):
     assert bigger == pytest.approx(plain, rel=0.03)
 
 
-@pytest.mark.parametrize("value", [-1, 3])
-def test_an_unknown_tyre_model_fails_initialisation_naming_it(vehicle_fmu, tmp_path, value):
+@pytest.mark.parametrize(
+    "name, value, logged",
+    [
+        ("tyre_model", -1, "parameter tyre_model = -1"),
+        ("tyre_model", 3, "parameter tyre_model = 3"),
+        ("tyre_stiffness_scale", 0.0, "parameter tyre_stiffness_scale = "),
+        ("radius_error_rr", -1.0, "parameter radius_error_rr = "),
+    ],
+)
+def test_an_impossible_tyre_or_radius_parameter_fails_initialisation_naming_it(
+    vehicle_fmu, tmp_path, name, value, logged
+):
     description = fmpy.read_model_description(str(vehicle_fmu))
     slave = FMU2Slave(
         guid=description.guid,
@@ -174,31 +185,14 @@ def test_an_unknown_tyre_model_fails_initialisation_naming_it(vehicle_fmu, tmp_p
         instanceName="vehicle",
     )
     slave.instantiate(callbacks=fmi_logging.callbacks())
-    vrs = {v.name: v.valueReference for v in description.modelVariables}
+    variable = next(v for v in description.modelVariables if v.name == name)
     slave.setupExperiment(startTime=0.0)
     slave.enterInitializationMode()
-    slave.setInteger([vrs["tyre_model"]], [value])
+    if variable.type == "Integer":
+        slave.setInteger([variable.valueReference], [value])
+    else:
+        slave.setReal([variable.valueReference], [value])
     with fmi_logging.capture() as messages, pytest.raises(Exception, match="fmi2ExitInitializationMode"):
         slave.exitInitializationMode()
-    assert any(f"parameter tyre_model = {value}" in m.message for m in messages), messages
-    slave.freeInstance()
-
-
-@pytest.mark.parametrize("name, value", [("tyre_stiffness_scale", 0.0), ("radius_error_rr", -1.0)])
-def test_impossible_tyre_or_radius_parameters_fail_initialisation(vehicle_fmu, tmp_path, name, value):
-    description = fmpy.read_model_description(str(vehicle_fmu))
-    slave = FMU2Slave(
-        guid=description.guid,
-        unzipDirectory=fmpy.extract(str(vehicle_fmu), str(tmp_path / "u")),
-        modelIdentifier=description.coSimulation.modelIdentifier,
-        instanceName="vehicle",
-    )
-    slave.instantiate(callbacks=fmi_logging.callbacks())
-    vrs = {v.name: v.valueReference for v in description.modelVariables}
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.setReal([vrs[name]], [value])
-    with fmi_logging.capture() as messages, pytest.raises(Exception, match="fmi2ExitInitializationMode"):
-        slave.exitInitializationMode()
-    assert any(f"parameter {name} = " in m.message for m in messages), messages
+    assert any(logged in m.message for m in messages), messages
     slave.freeInstance()
