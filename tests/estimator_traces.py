@@ -7,11 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
+from roadmu.estimator.calibration import PAPER_CAR
 from roadmu.estimator.inputs import WHEELS
+from roadmu.estimator.physics import GRAVITY
 
 INPUT_NAMES = ("vx", *(f"omega_{w}" for w in WHEELS), *(f"p_{w}" for w in WHEELS), "mass")
-RADIUS = 0.334  # m
-GRAVITY = 9.80665
+RADIUS = PAPER_CAR["wheel_radius"]  # m
 
 
 @dataclass

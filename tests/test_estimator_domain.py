@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from estimator_traces import braking
 
-from roadmu.estimator.calibration import CALIBRATION_NAMES
+from roadmu.estimator.calibration import CALIBRATION_NAMES, PAPER_CAR
 from roadmu.estimator.domain import Domain
 from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 from roadmu.estimator.inputs import WHEELS
@@ -100,7 +100,8 @@ def test_weights_without_a_domain_bound_nothing():
 
 def test_the_native_fmu_flags_and_warns_like_the_python_estimator(weights, tmp_path):
     native = build_native_estimator(REPO_ROOT / "fmu_src" / "FrictionEstimatorNative", tmp_path, weights)
-    for mass, radius in ((1000.0, 0.334), (2150.0, 0.40)):
+    paper_radius = PAPER_CAR["wheel_radius"]
+    for mass, radius in ((1000.0, paper_radius), (2150.0, 0.40)):
         trace = braking(decel=6.0, slip=0.05, mass=mass, duration=3.0)
         with fmi_logging.capture() as captured:
             result, _ = run_fmu(native, trace.structured(), {"wheel_radius": radius})
@@ -116,4 +117,4 @@ def test_the_native_fmu_flags_and_warns_like_the_python_estimator(weights, tmp_p
             native_flags = np.column_stack([result[f"{column}_{w}"] for w in WHEELS])
             np.testing.assert_array_equal(native_flags, np.array(flags[name]), err_msg=f"{mass} kg: {name}")
         assert [m.message for m in captured if m.status == 1] == expected
-        assert len(expected) == (radius != 0.334)
+        assert len(expected) == (radius != paper_radius)
