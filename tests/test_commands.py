@@ -104,9 +104,18 @@ def test_train_writes_weights_and_a_model_card_the_estimator_loads(tiny_grid, ve
 
 def test_bench_runs_on_a_short_trace_and_prints_its_rows(fmu_dir):
     result = roadmu(
-        "bench", "--fmu-dir", str(fmu_dir), "--steps", "2000", "--scenario", "ice_30",
-        "--cycles", "20", "--memory-steps", "5000",
-    )  # fmt: skip
+        "bench",
+        "--fmu-dir",
+        str(fmu_dir),
+        "--steps",
+        "2000",
+        "--scenario",
+        "ice_30",
+        "--cycles",
+        "20",
+        "--memory-steps",
+        "5000",
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     for row in ("EmptyPython", "FrictionEstimator", "EmptyC", "FrictionEstimatorNative"):
         assert row in result.stdout, result.stdout

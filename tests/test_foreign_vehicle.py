@@ -153,8 +153,13 @@ except SignalMapError as error:
 
 
 def roadmu(*args) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "roadmu.cli", *map(str, args)], capture_output=True,
-                          text=True, cwd=REPO_ROOT, timeout=600)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "roadmu.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=REPO_ROOT,
+        timeout=600,
+    )
 
 
 def test_simulate_cli_with_the_foreign_car(foreign, fmu_dir, tmp_path):
@@ -190,8 +195,20 @@ def test_dataset_and_evaluate_with_the_foreign_car(foreign, fmu_dir, tmp_path):
     scores = {}
     for name, options in (("ours", vehicle), ("theirs", byo)):
         out = tmp_path / f"report-{name}"
-        result = roadmu("evaluate", "--scenarios", "ice_30", "--input-set", 6, "--jobs", 1, "--out", out,
-                        "--fmu", fmu_dir / "FrictionEstimator.fmu", *options)  # fmt: skip
+        result = roadmu(
+            "evaluate",
+            "--scenarios",
+            "ice_30",
+            "--input-set",
+            6,
+            "--jobs",
+            1,
+            "--out",
+            out,
+            "--fmu",
+            fmu_dir / "FrictionEstimator.fmu",
+            *options,
+        )
         assert result.returncode == 0, result.stderr
         scores[name] = (out / "outliers_6-input.csv").read_text()
     assert scores["theirs"] == scores["ours"]

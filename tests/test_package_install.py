@@ -29,10 +29,16 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 def _repository_copy(dest: Path) -> Path:
     """The repository's files (tracked and new, not ignored) copied to ``dest``: a clean build tree
     without stale build/ or egg-info folders."""
-    listed = subprocess.run(
-        ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
-        cwd=REPO_ROOT, capture_output=True, check=True,
-    ).stdout.decode().split("\0")  # fmt: skip
+    listed = (
+        subprocess.run(
+            ["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
+            cwd=REPO_ROOT,
+            capture_output=True,
+            check=True,
+        )
+        .stdout.decode()
+        .split("\0")
+    )
     for name in filter(None, listed):
         source = REPO_ROOT / name
         if source.is_file():
@@ -61,9 +67,22 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> dict:
     isolation = [] if _can_build_here() else ["--use-pep517"]
     no_isolation = ["--no-build-isolation"] if not isolation else []
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", *no_isolation, *isolation, "-q", "-w", str(wheels), str(source)],
-        check=True, capture_output=True,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            *no_isolation,
+            *isolation,
+            "-q",
+            "-w",
+            str(wheels),
+            str(source),
+        ],
+        check=True,
+        capture_output=True,
+    )
     (wheel,) = wheels.glob("roadmu-*.whl")
     venv = root / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
@@ -72,9 +91,21 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> dict:
     borrowed = [p for p in sys.path if p.endswith("site-packages") and Path(p).is_dir()]
     (site_packages / "borrowed_dependencies.pth").write_text("\n".join(borrowed) + "\n")
     subprocess.run(
-        [sys.executable, "-m", "pip", "--python", str(python), "install", "-q", "--no-deps", "--no-index", str(wheel)],
-        check=True, capture_output=True,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "--python",
+            str(python),
+            "install",
+            "-q",
+            "--no-deps",
+            "--no-index",
+            str(wheel),
+        ],
+        check=True,
+        capture_output=True,
+    )
     work = root / "elsewhere"
     work.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
@@ -91,9 +122,13 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> dict:
 
 def _run(installed: dict, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [str(installed["roadmu"]), *args], capture_output=True, text=True,
-        cwd=installed["cwd"], env=installed["env"], timeout=300,
-    )  # fmt: skip
+        [str(installed["roadmu"]), *args],
+        capture_output=True,
+        text=True,
+        cwd=installed["cwd"],
+        env=installed["env"],
+        timeout=300,
+    )
 
 
 def test_wheel_is_pure_and_holds_the_fmu_sources(installed):
@@ -113,9 +148,17 @@ def test_wheel_is_pure_and_holds_the_fmu_sources(installed):
 
 def test_installed_copy_is_the_one_imported(installed):
     result = subprocess.run(
-        [str(installed["python"]), "-c", "import roadmu.paths as p; print(p.PACKAGE_DIR); print(p.IN_CHECKOUT)"],
-        capture_output=True, text=True, cwd=installed["cwd"], env=installed["env"], check=True,
-    )  # fmt: skip
+        [
+            str(installed["python"]),
+            "-c",
+            "import roadmu.paths as p; print(p.PACKAGE_DIR); print(p.IN_CHECKOUT)",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=installed["cwd"],
+        env=installed["env"],
+        check=True,
+    )
     package_dir, in_checkout = result.stdout.split()
     assert Path(package_dir).is_relative_to(installed["root"] / "venv") and in_checkout == "False"
 

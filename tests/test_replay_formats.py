@@ -97,8 +97,11 @@ def _write_mdf(fine: dict, path) -> None:
         for period in (10, 5, 100):
             every = period // 5
             time = fine["time"][::every]
-            signals = [Signal(fine[c][::every], time, name=c, unit=u if u != "1" else "")
-                       for c, (_, _, u, p) in CHANNELS.items() if p == period]  # fmt: skip
+            signals = [
+                Signal(fine[c][::every], time, name=c, unit=u if u != "1" else "")
+                for c, (_, _, u, p) in CHANNELS.items()
+                if p == period
+            ]
             mdf.append(signals, comment=f"{period} ms")
         mdf.save(str(path), overwrite=True)
 
@@ -113,9 +116,11 @@ def _write_log(fine: dict, path) -> None:
                 if k % (period // 5):
                     continue
                 data = message.encode({s.name: fine[s.name][k] for s in message.signals})
-                writer.on_message_received(can.Message(
-                    timestamp=START + t, arbitration_id=message.frame_id, data=data, is_extended_id=False
-                ))  # fmt: skip
+                writer.on_message_received(
+                    can.Message(
+                        timestamp=START + t, arbitration_id=message.frame_id, data=data, is_extended_id=False
+                    )
+                )
     finally:
         writer.stop()
 
@@ -123,8 +128,11 @@ def _write_log(fine: dict, path) -> None:
 def replay(*args) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "roadmu.cli", "replay", *map(str, args)],
-        capture_output=True, text=True, cwd=REPO_ROOT, timeout=300,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        cwd=REPO_ROOT,
+        timeout=300,
+    )
 
 
 def _estimates(path) -> np.ndarray:

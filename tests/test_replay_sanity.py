@@ -128,8 +128,11 @@ def test_cli_exits_2_and_writes_nothing(tmp_path, fmu):
     out = tmp_path / "estimates.csv"
     result = subprocess.run(
         [sys.executable, "-m", "roadmu.cli", "replay", str(path), "--out", str(out), "--fmu", str(fmu)],
-        capture_output=True, text=True, cwd=REPO_ROOT, timeout=120,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        cwd=REPO_ROOT,
+        timeout=120,
+    )
     assert result.returncode == 2
     assert result.stderr.startswith("roadmu replay: error:") and len(result.stderr.strip().splitlines()) == 1
     assert "Traceback" not in result.stderr

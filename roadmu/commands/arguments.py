@@ -39,11 +39,21 @@ def default_fmu(path: Path) -> Path:
 
 def add_vehicle_fmu_options(parser: argparse.ArgumentParser) -> None:
     """--vehicle-fmu and --signals: a foreign vehicle FMU driven through a signal map."""
-    parser.add_argument("--vehicle-fmu", type=Path, default=None, metavar="X.fmu",
-                        help="your own vehicle FMU instead of VehicleDynamics (needs --signals)")  # fmt: skip
-    parser.add_argument("--signals", type=Path, default=None, metavar="MAP.toml",
-                        help="signal map of --vehicle-fmu: its names and units of p_demand, v0, mu_left/mu_right, "
-                        "vx, omega_*, p_*, mass, mu_* (see roadmu/examples/signal_map.toml)")  # fmt: skip
+    parser.add_argument(
+        "--vehicle-fmu",
+        type=Path,
+        default=None,
+        metavar="X.fmu",
+        help="your own vehicle FMU instead of VehicleDynamics (needs --signals)",
+    )
+    parser.add_argument(
+        "--signals",
+        type=Path,
+        default=None,
+        metavar="MAP.toml",
+        help="signal map of --vehicle-fmu: its names and units of p_demand, v0, mu_left/mu_right, "
+        "vx, omega_*, p_*, mass, mu_* (see roadmu/examples/signal_map.toml)",
+    )
 
 
 def foreign_vehicle(parser: argparse.ArgumentParser, args: argparse.Namespace):

@@ -24,27 +24,54 @@ from roadmu.signal_map import SignalMapError, load_signal_map
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
-        "replay", help="run the friction-estimator FMU over a measurement file (CSV, MDF4, BLF/ASC)",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
-    )  # fmt: skip
+        "replay",
+        help="run the friction-estimator FMU over a measurement file (CSV, MDF4, BLF/ASC)",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("trace", type=Path, help="measurement file: .csv, .mf4, .blf or .asc")
-    parser.add_argument("--signals", type=Path, default=None, metavar="MAP.toml",
-                        help="signal map: source names and units of the roadmu signals (default: the file's own names)")  # fmt: skip
-    parser.add_argument("--dbc", type=Path, default=None, metavar="FILE.dbc",
-                        help="DBC that decodes a CAN log's frames (required for .blf/.asc)")  # fmt: skip
-    parser.add_argument("--out", type=Path, default=None,
-                        help="estimates, CSV or .mf4 (default: TRACE_estimates.csv beside the file)")  # fmt: skip
-    parser.add_argument("--input-set", type=int, choices=(4, 5, 6), default=None,
-                        help="classifier of the paper's Fig. 1 (default: the FMU's, 6)")  # fmt: skip
-    parser.add_argument("--fmu", type=Path, default=paths.ESTIMATOR_FMU,
-                        help="friction-estimator FMU (default: %(default)s, built on first use)")  # fmt: skip
+    parser.add_argument(
+        "--signals",
+        type=Path,
+        default=None,
+        metavar="MAP.toml",
+        help="signal map: source names and units of the roadmu signals (default: the file's own names)",
+    )
+    parser.add_argument(
+        "--dbc",
+        type=Path,
+        default=None,
+        metavar="FILE.dbc",
+        help="DBC that decodes a CAN log's frames (required for .blf/.asc)",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="estimates, CSV or .mf4 (default: TRACE_estimates.csv beside the file)",
+    )
+    parser.add_argument(
+        "--input-set",
+        type=int,
+        choices=(4, 5, 6),
+        default=None,
+        help="classifier of the paper's Fig. 1 (default: the FMU's, 6)",
+    )
+    parser.add_argument(
+        "--fmu",
+        type=Path,
+        default=paths.ESTIMATOR_FMU,
+        help="friction-estimator FMU (default: %(default)s, built on first use)",
+    )
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     if not default_fmu(args.fmu).exists():
-        print(f"roadmu replay: error: {args.fmu} not found; build it with: python build.py FrictionEstimator",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"roadmu replay: error: {args.fmu} not found; build it with: python build.py FrictionEstimator",
+            file=sys.stderr,
+        )
         return 2
     out = args.out or args.trace.with_name(f"{args.trace.stem}_estimates.csv")
     parameters = {} if args.input_set is None else {"input_set": args.input_set}

@@ -33,11 +33,15 @@ class ForeignCar(Fmi2Slave):
             setter = None
             if variable["causality"] in ("input", "parameter"):
                 setter = (lambda n: lambda value: self._values.__setitem__(n, value))(name)
-            self.register_variable(TYPES[variable["type"]](
-                name, causality=Fmi2Causality[variable["causality"]],
-                variability=Fmi2Variability[variable["variability"]],
-                getter=(lambda n: lambda: self._values[n])(name), setter=setter,
-            ))  # fmt: skip
+            self.register_variable(
+                TYPES[variable["type"]](
+                    name,
+                    causality=Fmi2Causality[variable["causality"]],
+                    variability=Fmi2Variability[variable["variability"]],
+                    getter=(lambda n: lambda: self._values[n])(name),
+                    setter=setter,
+                )
+            )
         self._inner = None
         self._unzipped = None
 
@@ -72,8 +76,12 @@ class ForeignCar(Fmi2Slave):
         description = read_model_description(path)
         self._vr = {v.name: v.valueReference for v in description.modelVariables}
         self._unzipped = extract(path)
-        self._inner = FMU2Slave(guid=description.guid, unzipDirectory=self._unzipped,
-                                modelIdentifier=description.coSimulation.modelIdentifier, instanceName="inner")  # fmt: skip
+        self._inner = FMU2Slave(
+            guid=description.guid,
+            unzipDirectory=self._unzipped,
+            modelIdentifier=description.coSimulation.modelIdentifier,
+            instanceName="inner",
+        )
         self._inner.instantiate()
         self._inner.setupExperiment(startTime=0.0)
         self._push(("parameter",))
