@@ -124,19 +124,77 @@ static double time_network(const NetworkWeights *net, const double features[N_WH
     return (now_ns() - start) / count;
 }
 
-int main(int argc, char **argv)
+/* The trace file's ROWS x 10 doubles (malloc'ed), or NULL after saying why on stderr. */
+static double *read_trace(const char *path, long rows)
 {
-    static ModelData model; /* ~100 kB of buffers: not on the stack */
+    double *trace = (double *)malloc(sizeof(double) * 10 * (size_t)rows);
+    FILE *file = fopen(path, "rb");
+    if (!trace || !file || fread(trace, sizeof(double) * 10, (size_t)rows, file) != (size_t)rows) {
+        fprintf(stderr, "cannot read %ld rows from %s\n", rows, path);
+        return NULL;
+    }
+    fclose(file);
+    return trace;
+}
+
+/* Best ns of `repeats` passes of model_do_step over the trace; mu_hat (if not NULL) receives the
+ * first pass's estimates, checksum the sum of some outputs after each pass. -1 if initialising fails. */
+static double time_steps(ModelData *model, const double *trace, long rows, long repeats, double step,
+                         double *mu_hat, double *checksum)
+{
     FmuLogger log = {0};
-    double *trace, step, best = 1e300, checksum = 0.0, start, network_ns;
+    double best = 1e300;
+    long r, k;
+    for (r = 0; r < repeats; r++) {
+        double elapsed, start;
+        model_reset(model);
+        if (model_initialize(model, &log) != fmi2OK) return -1.0;
+        counting = 1;
+        start = now_ns();
+        for (k = 0; k < rows; k++) {
+            set_inputs(&model->var, trace + 10 * k);
+            model_do_step(model, k * step, step, &log);
+            if (mu_hat && r == 0) {
+                double *out = mu_hat + N_WHEELS * k;
+                out[0] = model->var.mu_hat_fl;
+                out[1] = model->var.mu_hat_fr;
+                out[2] = model->var.mu_hat_rl;
+                out[3] = model->var.mu_hat_rr;
+            }
+        }
+        elapsed = now_ns() - start;
+        counting = 0;
+        if (elapsed < best) best = elapsed;
+        *checksum += model->var.mu_hat_fl + model->var.mu_hat_rr + model->var.road_class_rl;
+    }
+    return best;
+}
+
+/* Blocks of NETWORK_BLOCK evaluations, the two networks alternately; the best block of each is one
+ * the other processes on this shared machine did not interrupt. Mean ns per evaluation of each. */
+static void time_networks(const NetworkWeights *net, volatile double *sink, double *network_ns,
+                          double *reference_ns)
+{
     /* Four wheels of a braking on snow (V0, dVx, slip, mass, P, dP in the features.py units). */
     const double features[N_WHEELS][N_FEATURES] = {{20.0, -6.0, 0.05, 2150.0, 60.0, 300.0},
                                                    {20.0, -6.0, 0.06, 2150.0, 58.0, 280.0},
                                                    {20.0, -6.0, 0.03, 2150.0, 35.0, 150.0},
                                                    {20.0, -6.0, 0.035, 2150.0, 36.0, 160.0}};
-    const NetworkWeights *net;
-    double network_ref_ns = 1e300;
-    long rows, repeats, r, k;
+    long r;
+    *network_ns = *reference_ns = 1e300;
+    for (r = 0; r < NETWORK_BLOCKS; r++) {
+        double ns = time_network(net, features, NETWORK_BLOCK, 0, sink);
+        if (ns < *network_ns) *network_ns = ns;
+        ns = time_network(net, features, NETWORK_BLOCK, 1, sink);
+        if (ns < *reference_ns) *reference_ns = ns;
+    }
+}
+
+int main(int argc, char **argv)
+{
+    static ModelData model; /* ~100 kB of buffers: not on the stack */
+    double *trace, step, best, checksum = 0.0, network_ns, network_ref_ns;
+    long rows, repeats;
     volatile double sink = 0.0;
     double *mu_hat = NULL;
     FILE *file;
@@ -147,46 +205,11 @@ int main(int argc, char **argv)
     rows = atol(argv[2]);
     repeats = atol(argv[3]);
     step = atof(argv[4]);
-    trace = (double *)malloc(sizeof(double) * 10 * (size_t)rows);
-    file = fopen(argv[1], "rb");
-    if (!trace || !file || fread(trace, sizeof(double) * 10, (size_t)rows, file) != (size_t)rows) {
-        fprintf(stderr, "cannot read %ld rows from %s\n", rows, argv[1]);
-        return 1;
-    }
-    fclose(file);
+    if (!(trace = read_trace(argv[1], rows))) return 1;
     if (argc == 6 && !(mu_hat = (double *)malloc(sizeof(double) * N_WHEELS * (size_t)rows))) return 1;
-    for (r = 0; r < repeats; r++) {
-        double elapsed;
-        model_reset(&model);
-        if (model_initialize(&model, &log) != fmi2OK) return 1;
-        counting = 1;
-        start = now_ns();
-        for (k = 0; k < rows; k++) {
-            set_inputs(&model.var, trace + 10 * k);
-            model_do_step(&model, k * step, step, &log);
-            if (mu_hat && r == 0) {
-                double *out = mu_hat + N_WHEELS * k;
-                out[0] = model.var.mu_hat_fl;
-                out[1] = model.var.mu_hat_fr;
-                out[2] = model.var.mu_hat_rl;
-                out[3] = model.var.mu_hat_rr;
-            }
-        }
-        elapsed = now_ns() - start;
-        counting = 0;
-        if (elapsed < best) best = elapsed;
-        checksum += model.var.mu_hat_fl + model.var.mu_hat_rr + model.var.road_class_rl;
-    }
-    net = network_for_input_set(model.var.input_set);
-    /* Blocks of NETWORK_BLOCK evaluations, the two networks alternately; the best block of each is
-     * one the other processes on this shared machine did not interrupt. */
-    network_ns = 1e300;
-    for (r = 0; r < NETWORK_BLOCKS; r++) {
-        double ns = time_network(net, features, NETWORK_BLOCK, 0, &sink);
-        if (ns < network_ns) network_ns = ns;
-        ns = time_network(net, features, NETWORK_BLOCK, 1, &sink);
-        if (ns < network_ref_ns) network_ref_ns = ns;
-    }
+    best = time_steps(&model, trace, rows, repeats, step, mu_hat, &checksum);
+    if (best < 0.0) return 1;
+    time_networks(network_for_input_set(model.var.input_set), &sink, &network_ns, &network_ref_ns);
     printf("{\"ns_per_step\": %.3f, \"ns_per_network_4_wheels\": %.3f, \"ns_per_reference_network_4_wheels\": "
            "%.3f, \"rows\": %ld, \"steps_run\": %ld, \"heap_calls_in_steps\": %ld, \"checksum\": %.17g, "
            "\"messages\": %ld}\n",
