@@ -532,9 +532,10 @@ class CoSimulation:
     ) -> None:
         """Steps 0 .. len(times) - 2 of the Jacobi scheme, recording every ``decimation``-th bus.
 
-        The hot loop of every simulation (about 4 of the 5 microseconds a step of vehicle plus
-        native estimator costs are this loop, not the FMUs): the calls are bound once, with their
-        arguments, by _Slave.step_calls, and the times are Python floats.
+        The hot loop of every simulation (most of what a step of vehicle plus native estimator costs
+        is this loop, not the FMUs: 43.5 k instructions the vehicle alone, 70.9 k with the native
+        estimator, callgrind): the calls are bound once, with their arguments in their C types, by
+        _Slave.step_calls, and called without ctypes' argument conversion (fmpy_raw.unconverted).
         """
         h, decimation = self.step, self.decimation
         sets, steppers, gets = self._bound_calls(bus, offsets)
