@@ -232,7 +232,7 @@ def load_rules(path: Path = RULES_PATH) -> dict:
         return tomllib.load(stream)
 
 
-def _status_name(status: int) -> str:
+def status_name(status: int) -> str:
     return STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else f"status {status}"
 
 
@@ -262,7 +262,7 @@ def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = 
                     got = NOT_RUN
                 else:
                     c = driver.enter(state)
-                    got = _status_name(action(c))
+                    got = status_name(action(c))
                     driver.free(c)
                 cells.append(Cell(rule["call"], state, rule["expect"][state], got))
         c = driver.instantiate(guid="{00000000-0000-0000-0000-000000000000}")
@@ -274,7 +274,7 @@ def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = 
         if null_instance:
             expected = rules["null_instance"]["expect"]
             for name, args in _NULL_CALLS.items():
-                got = _status_name(driver.raw(name)(None, *args))
+                got = status_name(driver.raw(name)(None, *args))
                 cells.append(Cell(f"{name} with a NULL instance", "-", expected, got))
         return cells
     finally:
