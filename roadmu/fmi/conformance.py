@@ -1,9 +1,11 @@
-"""Drive an FMI 2.0 Co-Simulation FMU through the call-rule table ``fmi2_call_rules.toml``.
+"""Drive an FMI 2.0 (or 3.0) Co-Simulation FMU through the call-rule table ``fmi2_call_rules.toml``.
 
 For every rule and every state the table names, a fresh instance is brought into that state and the
 call is made through the FMU's raw C functions (fmpy's wrappers raise on fmi2Error and hide the
 status); the status it returns is recorded next to the one the table expects. The same table is
-run against the C FMUs and the pythonfmu FMUs, so the two kinds of FMU are held to the same rules.
+run against the C FMUs and the pythonfmu FMUs, so the two kinds of FMU are held to the same rules,
+and against the FMI 3 variants of the C FMUs, each call made as its FMI 3 counterpart
+(:mod:`roadmu.fmi.conformance_fmi3`).
 
     python -m roadmu.fmi.conformance build/fmus/FrictionEstimatorNative.fmu
 
@@ -21,6 +23,7 @@ import tempfile
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import fmpy
@@ -96,8 +99,60 @@ class Cell:
         return self.expected == self.got
 
 
-class _Driver:
+class FmuStateCalls:
+    """What the drivers of both FMI versions share: the variables the table's calls use and its
+    FMU-state cells (``state_functions`` names the version's get, free, serialized-size, serialize
+    and deserialize functions, ``byte`` its byte type)."""
+
+    state_functions: tuple[str, str, str, str, str]
+    byte: type = ctypes.c_char
+
+    def raw(self, name: str) -> Callable:
+        raise NotImplementedError
+
+    def pick_variables(self, real: str, integer: str) -> None:
+        """The step and the variables the table's calls use, from ``self.md`` (``real`` and
+        ``integer``: the version's type names); None where the FMU has no such variable."""
+        self.step = float(self.md.defaultExperiment.stepSize or 1e-3)
+        variables = self.md.modelVariables
+        self.output = next(v for v in variables if v.causality == "output" and v.type == real)
+        self.input = next((v for v in variables if v.causality == "input" and v.type == real), None)
+        self.integer = next((v for v in variables if v.type == integer), None)
+        self.fixed = next(
+            (v for v in variables if v.causality == "parameter" and v.variability == "fixed"), None
+        )
+
+    def get_fmu_state(self, c: int) -> int:
+        get, free = self.state_functions[:2]
+        state = ctypes.c_void_p()
+        status = self.raw(get)(c, ctypes.byref(state))
+        if status <= 1:
+            self.raw(free)(c, ctypes.byref(state))
+        return status
+
+    def truncated_state(self, c: int) -> int:
+        get, free, size_of, serialize, deserialize = self.state_functions
+        state = ctypes.c_void_p()
+        self.raw(get)(c, ctypes.byref(state))
+        size = ctypes.c_size_t()
+        self.raw(size_of)(c, state, ctypes.byref(size))
+        buffer = (self.byte * size.value)()
+        self.raw(serialize)(c, state, buffer, size)
+        self.raw(free)(c, ctypes.byref(state))
+        copy = ctypes.c_void_p()
+        return self.raw(deserialize)(c, buffer, size.value // 2, ctypes.byref(copy))
+
+
+class _Driver(FmuStateCalls):
     """One loaded FMU binary; makes instances in a given state and calls raw FMI functions."""
+
+    state_functions = (
+        "fmi2GetFMUstate",
+        "fmi2FreeFMUstate",
+        "fmi2SerializedFMUstateSize",
+        "fmi2SerializeFMUstate",
+        "fmi2DeSerializeFMUstate",
+    )
 
     def __init__(self, unzipdir: str) -> None:
         self.md = fmpy.read_model_description(unzipdir)
@@ -108,18 +163,43 @@ class _Driver:
             instanceName="conformance",
         )
         self.resources = (Path(unzipdir) / "resources").as_uri().encode()
-        self.step = float(self.md.defaultExperiment.stepSize or 1e-3)
-        variables = self.md.modelVariables
-        self.output = next(v for v in variables if v.causality == "output" and v.type == "Real")
-        self.input = next((v for v in variables if v.causality == "input" and v.type == "Real"), None)
-        self.integer = next((v for v in variables if v.type == "Integer"), None)
-        self.fixed = next(
-            (v for v in variables if v.causality == "parameter" and v.variability == "fixed"), None
-        )
+        self.pick_variables("Real", "Integer")
+
+    null_calls = _NULL_CALLS
+    wrong_token_cell = "fmi2Instantiate with a wrong GUID"
 
     def raw(self, name: str) -> Callable:
         # fmpy sets argtypes/restype on the library's function objects when it loads the FMU.
         return getattr(self.slave.dll, name)
+
+    # The table's lifecycle calls (the FMI 3 driver has the same methods).
+    def setup_experiment(self, c: int) -> int:
+        return self.raw("fmi2SetupExperiment")(c, 0, 0.0, 0.0, 0, 0.0)
+
+    def enter_initialization(self, c: int) -> int:
+        return self.raw("fmi2EnterInitializationMode")(c)
+
+    def exit_initialization(self, c: int) -> int:
+        return self.raw("fmi2ExitInitializationMode")(c)
+
+    def do_step(self, c: int, h: float) -> int:
+        return self.raw("fmi2DoStep")(c, self.step, h, 1)
+
+    def terminate(self, c: int) -> int:
+        return self.raw("fmi2Terminate")(c)
+
+    def reset(self, c: int) -> int:
+        return self.raw("fmi2Reset")(c)
+
+    def set_debug_logging(self, c: int) -> int:
+        return self.raw("fmi2SetDebugLogging")(c, 0, 0, None)
+
+    def last_successful_time(self, c: int) -> int:
+        value = ctypes.c_double()
+        return self.raw("fmi2GetRealStatus")(c, fmi2LastSuccessfulTime, ctypes.byref(value))
+
+    def cancel_step(self, c: int) -> int:
+        return self.raw("fmi2CancelStep")(c)
 
     def instantiate(self, guid: str | None = None) -> int | None:
         return self.raw("fmi2Instantiate")(
@@ -141,14 +221,13 @@ class _Driver:
         c = self.instantiate()
         if not c:
             raise RuntimeError("fmi2Instantiate returned NULL with the modelDescription's GUID")
-        path = [("fmi2SetupExperiment", (0, 0.0, 0.0, 0, 0.0)), ("fmi2EnterInitializationMode", ())]
-        path += [("fmi2ExitInitializationMode", ()), ("fmi2DoStep", (0.0, self.step, 1))]
-        path += [("fmi2Terminate", ())]
+        path = [self.setup_experiment, self.enter_initialization, self.exit_initialization]
+        path += [lambda c: self.raw("fmi2DoStep")(c, 0.0, self.step, 1), self.terminate]
         length = {"instantiated": 0, "initializationMode": 2, "stepComplete": 4, "terminated": 5, "error": 4}
-        for name, args in path[: length[state]]:
-            status = self.raw(name)(c, *args)
+        for call in path[: length[state]]:
+            status = call(c)
             if status > 1:
-                raise RuntimeError(f"{name} returned {STATUS_NAMES[status]} on the way to {state}")
+                raise RuntimeError(f"{call.__name__} returned {STATUS_NAMES[status]} on the way to {state}")
         if state == "error":
             self.get_real(c, UNKNOWN_VR)
         return c
@@ -173,58 +252,47 @@ class _Driver:
         function = "fmi2SetInteger" if variable.type == "Integer" else "fmi2SetBoolean"
         return self.raw(function)(c, vr, 1, (ctypes.c_int * 1)(value))
 
-    def truncated_state(self, c: int) -> int:
-        state = ctypes.c_void_p()
-        self.raw("fmi2GetFMUstate")(c, ctypes.byref(state))
-        size = ctypes.c_size_t()
-        self.raw("fmi2SerializedFMUstateSize")(c, state, ctypes.byref(size))
-        buffer = (ctypes.c_char * size.value)()
-        self.raw("fmi2SerializeFMUstate")(c, state, buffer, size)
-        self.raw("fmi2FreeFMUstate")(c, ctypes.byref(state))
-        copy = ctypes.c_void_p()
-        return self.raw("fmi2DeSerializeFMUstate")(c, buffer, size.value // 2, ctypes.byref(copy))
 
-    def get_fmu_state(self, c: int) -> int:
-        state = ctypes.c_void_p()
-        status = self.raw("fmi2GetFMUstate")(c, ctypes.byref(state))
-        if status <= 1:
-            self.raw("fmi2FreeFMUstate")(c, ctypes.byref(state))
-        return status
-
-
-def _calls(d: _Driver) -> dict[str, Callable[[int], int] | None]:
-    """The table's call names -> what they do to an instance (None: the FMU has no such variable)."""
-    last_time = ctypes.c_double()
+def _calls(d) -> dict[str, Callable[[int], int] | None]:
+    """The table's call names -> what they do to an instance of driver ``d`` (FMI 2 or FMI 3; None:
+    the FMU has no such variable, or FMI 3 has no such call)."""
     return {
-        "fmi2SetupExperiment": lambda c: d.raw("fmi2SetupExperiment")(c, 0, 0.0, 0.0, 0, 0.0),
-        "fmi2EnterInitializationMode": lambda c: d.raw("fmi2EnterInitializationMode")(c),
-        "fmi2ExitInitializationMode": lambda c: d.raw("fmi2ExitInitializationMode")(c),
-        "fmi2DoStep": lambda c: d.raw("fmi2DoStep")(c, d.step, d.step, 1),
-        "fmi2DoStep with h = 0": lambda c: d.raw("fmi2DoStep")(c, d.step, 0.0, 1),
-        "fmi2DoStep with h < 0": lambda c: d.raw("fmi2DoStep")(c, d.step, -d.step, 1),
-        "fmi2Terminate": lambda c: d.raw("fmi2Terminate")(c),
-        "fmi2Reset": lambda c: d.raw("fmi2Reset")(c),
-        "fmi2SetDebugLogging": lambda c: d.raw("fmi2SetDebugLogging")(c, 0, 0, None),
-        "fmi2GetReal of an output": lambda c: d.get_real(c, d.output.valueReference),
-        "fmi2GetReal of an unknown value reference": lambda c: d.get_real(c, UNKNOWN_VR),
-        "fmi2GetReal of an Integer variable": (lambda c: d.get_real(c, d.integer.valueReference))
-        if d.integer
-        else None,
-        "fmi2SetReal of an input": (
-            lambda c: d.set_real(c, d.input.valueReference, float(d.input.start or 0.0))
-        )
+        "fmi2SetupExperiment": d.setup_experiment,
+        "fmi2EnterInitializationMode": d.enter_initialization,
+        "fmi2ExitInitializationMode": d.exit_initialization,
+        "fmi2DoStep": partial(_step, d, d.step),
+        "fmi2DoStep with h = 0": partial(_step, d, 0.0),
+        "fmi2DoStep with h < 0": partial(_step, d, -d.step),
+        "fmi2Terminate": d.terminate,
+        "fmi2Reset": d.reset,
+        "fmi2SetDebugLogging": d.set_debug_logging,
+        "fmi2GetReal of an output": partial(_get, d, d.output),
+        "fmi2GetReal of an unknown value reference": partial(_get, d, None),
+        "fmi2GetReal of an Integer variable": partial(_get, d, d.integer) if d.integer else None,
+        "fmi2SetReal of an input": partial(_set, d, d.input, float(d.input.start or 0.0))
         if d.input
         else None,
-        "fmi2SetReal of an output": lambda c: d.set_real(c, d.output.valueReference, 0.0),
-        "fmi2SetReal of an unknown value reference": lambda c: d.set_real(c, UNKNOWN_VR, 0.0),
-        "setting a fixed parameter": (lambda c: d.set_start(c, d.fixed)) if d.fixed else None,
+        "fmi2SetReal of an output": partial(_set, d, d.output, 0.0),
+        "fmi2SetReal of an unknown value reference": partial(_set, d, None, 0.0),
+        "setting a fixed parameter": partial(d.set_start, variable=d.fixed) if d.fixed else None,
         "fmi2GetFMUstate": d.get_fmu_state,
         "fmi2DeSerializeFMUstate of a truncated state": d.truncated_state,
-        "fmi2GetRealStatus of fmi2LastSuccessfulTime": lambda c: d.raw("fmi2GetRealStatus")(
-            c, fmi2LastSuccessfulTime, ctypes.byref(last_time)
-        ),
-        "fmi2CancelStep": lambda c: d.raw("fmi2CancelStep")(c),
+        "fmi2GetRealStatus of fmi2LastSuccessfulTime": d.last_successful_time,
+        "fmi2CancelStep": d.cancel_step,
     }
+
+
+def _step(d, h: float, c: int) -> int:
+    return d.do_step(c, h)
+
+
+def _get(d, variable, c: int) -> int:
+    """Get ``variable`` as a Real (FMI 3: Float64); None: an unknown value reference."""
+    return d.get_real(c, UNKNOWN_VR if variable is None else variable.valueReference)
+
+
+def _set(d, variable, value: float, c: int) -> int:
+    return d.set_real(c, UNKNOWN_VR if variable is None else variable.valueReference, value)
 
 
 def load_rules(path: Path = RULES_PATH) -> dict:
@@ -236,8 +304,18 @@ def status_name(status: int) -> str:
     return STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else f"status {status}"
 
 
+def _driver(unzipdir: str):
+    """The driver of the FMU's FMI version (FMI 3: roadmu.fmi.conformance_fmi3)."""
+    if fmpy.read_model_description(unzipdir).fmiVersion.startswith("3"):
+        from roadmu.fmi.conformance_fmi3 import Driver3  # imports this module
+
+        return Driver3(unzipdir)
+    return _Driver(unzipdir)
+
+
 def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = True) -> list[Cell]:
-    """Run every rule of the table on ``fmu``; one Cell per (call, state), plus the GUID and, if
+    """Run every rule of the table on ``fmu`` (FMI 2 or FMI 3: calls the FMI 3 API has no counterpart
+    of are left out); one Cell per (call, state), plus the GUID (token) and, if
     ``null_instance``, the NULL-instance cells (pythonfmu 0.7.0 dereferences a NULL instance and
     crashes the process, so its FMUs are run with ``null_instance=False``). On a pythonfmu FMU the
     cells of PYTHONFMU_NOT_RUN and PYTHONFMU_UNREACHABLE_STATES are recorded as "not run"."""
@@ -246,7 +324,7 @@ def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = 
     try:
         pythonfmu_exit.note_loaded(unzipdir)
         is_pythonfmu = pythonfmu_exit.is_pythonfmu(unzipdir)
-        driver = _Driver(unzipdir)
+        driver = _driver(unzipdir)
         calls = _calls(driver)
         cells = []
         for rule in rules["rule"]:
@@ -268,12 +346,10 @@ def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = 
         c = driver.instantiate(guid="{00000000-0000-0000-0000-000000000000}")
         got = "null" if not c else "an instance"
         driver.free(c)
-        cells.append(
-            Cell("fmi2Instantiate with a wrong GUID", "-", rules["instantiate_wrong_guid"]["expect"], got)
-        )
+        cells.append(Cell(driver.wrong_token_cell, "-", rules["instantiate_wrong_guid"]["expect"], got))
         if null_instance:
             expected = rules["null_instance"]["expect"]
-            for name, args in _NULL_CALLS.items():
+            for name, args in driver.null_calls.items():
                 got = status_name(driver.raw(name)(None, *args))
                 cells.append(Cell(f"{name} with a NULL instance", "-", expected, got))
         return cells
