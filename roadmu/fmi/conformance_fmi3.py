@@ -3,8 +3,8 @@
 
 The FMI 3 variants of the C FMUs share the runtime core with their FMI 2 variants (fmu_instance.c:
 phase masks, error state, value checks), so they must answer the same table: each FMI 2 call is
-made as its FMI 3 counterpart (:data:`FMI3_CALLS`: fmi2GetReal -> fmi3GetFloat64, fmi2DoStep ->
-fmi3DoStep, ...) in the state of the same name (stepComplete is FMI 3's Step Mode). Rules with no
+made as its FMI 3 counterpart (the methods of :class:`Driver3`: fmi2GetReal -> fmi3GetFloat64,
+fmi2DoStep -> fmi3DoStep, ...) in the state of the same name (stepComplete is FMI 3's Step Mode). Rules with no
 FMI 3 counterpart are left out: fmi2SetupExperiment (FMI 3 gives the start time to
 fmi3EnterInitializationMode), fmi2GetRealStatus (fmi3DoStep returns lastSuccessfulTime) and
 fmi2CancelStep (no asynchronous steps in FMI 3).
