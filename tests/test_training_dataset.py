@@ -112,3 +112,24 @@ def test_a_cached_dataset_takes_its_split_from_the_grid(small, vehicle_fmu, monk
     again = datasets.get_dataset(grid_path, vehicle_fmu, jobs=1, cache_dir=cache, progress=False)
     assert again.key == dataset.key
     assert again.validation.tolist() == [True] + [False] * (dataset.run_names.size - 1)
+
+
+def test_a_fleet_runs_features_use_that_cars_data_sheet_calibration(tmp_path, vehicle_fmu):
+    from training_support import write_fleet_grid
+
+    from roadmu.training.fleet import REFERENCE_NAME
+
+    grid_path = write_fleet_grid(tmp_path)
+    grid = load_grid(grid_path)
+    name = next(n for n in sorted(grid.scenarios) if grid.vehicles[n].name != REFERENCE_NAME)
+    scenario, calibration = grid.scenarios[name], grid.vehicles[name].calibration
+    with CoSimulation([Component(vehicle_fmu, name="VehicleDynamics")], step=grid.step) as cosim:
+        result = cosim.run(scenario.duration, scenario.signals, {"VehicleDynamics": scenario.parameters})
+    own = datasets.run_rows(result, datasets.run_feature_params(scenario.parameters))
+    paper = datasets.run_rows(result)
+    dataset = datasets.build_dataset(grid_path, vehicle_fmu, jobs=1, progress=False)
+    rows = dataset.run == list(dataset.run_names).index(name)
+    assert datasets.run_feature_params(scenario.parameters).wheel_radius == calibration["wheel_radius"]
+    np.testing.assert_array_equal(np.sort(dataset.features[rows], axis=0), np.sort(own["features"], axis=0))
+    # The paper car's radius and brake gains give other slips and brake forces: the bug this guards.
+    assert not np.allclose(own["features"], paper["features"])

@@ -2,8 +2,10 @@
 
 Each grid run (training/grid.py) is co-simulated with fmpy (roadmu.cosim) at the estimator's sample
 period, and its recorded signals go through the estimator's own feature code
-(``roadmu.estimator.features.compute_features``, the single source of truth). Every sample at which
-a wheel's features are refreshed (braking, inside the window of eq. 1-4) is one training row.
+(``roadmu.estimator.features.compute_features``, the single source of truth), parameterised with the
+run's vehicle's data-sheet calibration as a calibrated estimator would be (never the hidden radius or
+mass errors). Every sample at which a wheel's features are refreshed (braking, inside the window of
+eq. 1-4) is one training row.
 
 Runs are spread over local processes, or over Ray (``executor="ray"``: a local Ray or a cluster at
 ``address``; see roadmu.executors), with a progress bar, and the result is cached on disk under a key
@@ -20,14 +22,14 @@ import logging
 import multiprocessing
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
-from roadmu.calibration import CALIBRATION_NAMES
+from roadmu.calibration import CALIBRATION_NAMES, calibration_of
 from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator import features as feature_code
 from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
@@ -38,7 +40,9 @@ from roadmu.training.grid import GRID_PATH, Grid, load_grid
 log = logging.getLogger(__name__)
 
 CACHE_DIR = DATASET_CACHE_DIR
-FORMAT_VERSION = 2  # bump when the arrays below change meaning (2: per-run vehicle and calibration)
+# Bump when the arrays below change meaning (2: per-run vehicle and calibration; 3: features computed
+# with that calibration instead of the paper car's).
+FORMAT_VERSION = 3
 ESTIMATOR_SOURCE_DIR = Path(feature_code.__file__).resolve().parent
 # The modules compute_features runs (features.py and what it imports; a test keeps this list complete).
 FEATURE_MODULES = ("features.py", "calibration.py", "inputs.py", "physics.py", "state.py")
@@ -146,7 +150,13 @@ def _run_one(name: str) -> tuple[str, dict[str, np.ndarray]]:
         {**scenario.signals, **_worker["constants"]},
         {"VehicleDynamics": scenario.parameters},
     )
-    return name, run_rows(result)
+    return name, run_rows(result, run_feature_params(scenario.parameters))
+
+
+def run_feature_params(parameters: Mapping[str, object]) -> FeatureParams:
+    """The pre-processing of a run's own car, as an estimator calibrated from its data sheet runs it
+    (the nominal calibration in its VehicleDynamics ``parameters``, never the hidden errors)."""
+    return FeatureParams(**calibration_of(parameters))
 
 
 def run_rows(result: np.ndarray, params: FeatureParams | None = None) -> dict[str, np.ndarray]:
@@ -190,7 +200,13 @@ def _run_chunk(chunk: tuple[str, float, list], blobs: dict[str, bytes]) -> list[
         on_worker_exit(_worker[(digest, step)].close)
     cosim = _worker[(digest, step)]
     return [
-        (s.name, run_rows(cosim.run(s.duration, s.signals, {"VehicleDynamics": s.parameters})))
+        (
+            s.name,
+            run_rows(
+                cosim.run(s.duration, s.signals, {"VehicleDynamics": s.parameters}),
+                run_feature_params(s.parameters),
+            ),
+        )
         for s in scenarios
     ]
 
