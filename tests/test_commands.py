@@ -92,6 +92,7 @@ def test_train_writes_weights_and_a_model_card_the_estimator_loads(tiny_grid, ve
         "--out",
         str(out),
         "--no-progress",
+        "--no-foreign",
     )
     assert result.returncode == 0, result.stdout + result.stderr
     assert "wrote input_set_6.npz and model_card.json" in result.stdout

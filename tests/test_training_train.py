@@ -14,10 +14,10 @@ from training_support import write_grid  # noqa: E402
 
 from roadmu.estimator.network import Network  # noqa: E402
 from roadmu.training import dataset as datasets  # noqa: E402
-from roadmu.training.config import TrainConfig  # noqa: E402
+from roadmu.training.config import CONFIG_PATH, TrainConfig  # noqa: E402
 from roadmu.training.export import export  # noqa: E402
 from roadmu.training.grid import load_grid  # noqa: E402
-from roadmu.training.train import class_targets, train_network, validation_table  # noqa: E402
+from roadmu.training.train import class_targets, selected_rows, train_network, validation_table  # noqa: E402
 
 EPOCHS = 20
 
@@ -40,10 +40,15 @@ def trained(small):
 
 
 def test_a_small_model_reaches_the_stated_accuracy_on_held_out_runs(small, trained):
-    _, dataset, _ = small
+    _, dataset, config = small
     held_out = dataset.run_names[dataset.validation]
     assert {name.split("_")[0] for name in held_out} == {"ice", "snow", "asphalt"}  # the fixture covers all
-    table = {row["mu"]: row for row in validation_table(dataset, trained.arrays)}
+    table = {
+        row["mu"]: row
+        for row in validation_table(
+            dataset, trained.arrays, selected_rows(dataset, config, 6, validation=True)
+        )
+    }
     # Seeded, single-threaded and deterministic: this 24-run, 20-epoch model scores exactly this on the
     # 6 runs it did not train on (measured: MAE 0.0658, 18.6 % outliers). The margins absorb only
     # float differences between CPUs; a change of features, training or grid moves the figures
@@ -66,7 +71,9 @@ def test_the_same_seed_gives_the_same_weights(small, trained):
 
 def test_the_export_is_a_weight_file_the_estimator_loads(small, trained, tmp_path):
     grid_path, dataset, config = small
-    validation = {6: validation_table(dataset, trained.arrays)}
+    validation = {
+        6: validation_table(dataset, trained.arrays, selected_rows(dataset, config, 6, validation=True))
+    }
     card_path = export([trained], dataset, load_grid(grid_path), config, validation, tmp_path)
     network = Network.load(tmp_path / "input_set_6.npz")
     assert network.per_wheel == config.per_axle
@@ -80,3 +87,46 @@ def test_the_export_is_a_weight_file_the_estimator_loads(small, trained, tmp_pat
 def test_class_targets_are_the_papers_reference_values():
     mu = np.array([0.05, 0.1, 0.2, 0.35, 0.5, 0.65, 0.9, 1.0])
     np.testing.assert_allclose(class_targets(mu), [0.1, 0.1, 0.35, 0.35, 0.35, 0.65, 0.9, 0.9])
+
+
+def test_parallel_training_gives_the_one_process_weights(small):
+    from roadmu.training.train import train_networks
+
+    _, dataset, _ = small
+    quick = TrainConfig.load(epochs=2, batch_size=1024, input_sets=[4, 7])
+    parallel = list(train_networks(dataset, quick, jobs=2, progress=False))
+    assert [network.input_set for network in parallel] == [4, 7]
+    assert parallel[1].arrays["W1"].shape[-1] == 9  # set 7: the paper's six plus three physics features
+    for network in parallel:
+        alone = train_network(dataset, network.input_set, quick, progress=False)
+        for name in ("W1", "b1", "W4", "b4", "domain_min", "domain_max"):
+            np.testing.assert_array_equal(network.arrays[name], alone.arrays[name])
+
+
+def test_a_reference_set_trains_and_validates_on_the_reference_car_alone(tmp_path, vehicle_fmu):
+    from training_support import write_fleet_grid
+
+    from roadmu.training.fleet import REFERENCE_NAME
+
+    grid = write_fleet_grid(tmp_path)
+    grid.write_text(grid.read_text().replace("speed_kmh = [50]", "speed_kmh = [35, 50, 65, 80]"))
+    dataset = datasets.build_dataset(grid, vehicle_fmu, jobs=2, progress=False)
+    config = TrainConfig.load(epochs=1, batch_size=1024, input_sets=[6, 7])
+    assert config.vehicles[6] == "reference" and config.vehicles[7] == "fleet"  # training/config.toml
+    reference = dataset.run_vehicles[dataset.run] == REFERENCE_NAME
+    assert (dataset.rows(False) & reference).any() and (dataset.rows(False) & ~reference).any()
+    for validation in (False, True):
+        assert np.array_equal(
+            selected_rows(dataset, config, 6, validation), dataset.rows(validation) & reference
+        )
+        assert np.array_equal(selected_rows(dataset, config, 7, validation), dataset.rows(validation))
+    network = train_network(dataset, 6, config, progress=False)
+    masses = dataset.features[dataset.rows(False) & reference, 3]
+    np.testing.assert_allclose(network.arrays["domain_max"][3], masses.max())  # its domain: that car's
+
+
+def test_a_bad_vehicles_entry_is_named(tmp_path):
+    config = tmp_path / "config.toml"
+    config.write_text(CONFIG_PATH.read_text().replace('"7" = "fleet"', '"7" = "everyone"'))
+    with pytest.raises(ValueError, match=r"\[vehicles\]"):
+        TrainConfig.load(config)

@@ -12,6 +12,9 @@ from roadmu.estimator.features import FEATURE_NAMES, INPUT_SET_FEATURES
 
 CONFIG_PATH = Path(__file__).with_name("config.toml")
 TARGETS = ("mu", "class")
+# The runs an input set trains on: every vehicle of the grid's fleet, or its reference car alone (the
+# paper's car, or the car of ``roadmu train --vehicle``).
+VEHICLE_CHOICES = ("fleet", "reference")
 
 
 @dataclass(frozen=True)
@@ -30,6 +33,7 @@ class TrainConfig:
     per_axle: bool
     output_range: tuple[float, float]
     feature_max: np.ndarray  # in the feature units, FEATURE_NAMES order
+    vehicles: dict[int, str]  # per input set: "fleet" or "reference" (VEHICLE_CHOICES)
 
     @classmethod
     def load(cls, path: str | Path = CONFIG_PATH, **overrides) -> TrainConfig:
@@ -45,6 +49,10 @@ class TrainConfig:
         bad_sets = [n for n in data["input_sets"] if n not in INPUT_SET_FEATURES]
         if bad_sets:
             raise ValueError(f"{path}: input sets are {tuple(INPUT_SET_FEATURES)}, got {bad_sets}")
+        vehicles = {int(n): str(v) for n, v in data.get("vehicles", {}).items()}
+        bad = {n: v for n, v in vehicles.items() if v not in VEHICLE_CHOICES or n not in INPUT_SET_FEATURES}
+        if bad:
+            raise ValueError(f"{path}: [vehicles] maps input sets to one of {VEHICLE_CHOICES}, got {bad}")
         return cls(
             seed=int(data["seed"]),
             input_sets=tuple(int(n) for n in data["input_sets"]),
@@ -58,4 +66,5 @@ class TrainConfig:
             per_axle=bool(data["per_axle"]),
             output_range=(float(data["output_range"][0]), float(data["output_range"][1])),
             feature_max=np.array([float(maxima[name]) for name in FEATURE_NAMES]),
+            vehicles={n: vehicles.get(n, "fleet") for n in INPUT_SET_FEATURES},
         )

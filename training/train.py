@@ -1,14 +1,19 @@
-"""``roadmu train``: fit the 4-, 5- and 6-input networks of eq. 5 on the dataset, seeded, on the CPU.
+"""``roadmu train``: fit the networks of eq. 5 (the paper's 4-, 5- and 6-input sets and the physics set
+7) on the dataset, seeded, on the CPU.
 
 Training and validation are split by run (Grid.validation_names), never by sample: neighbouring
-samples of one run are near duplicates. The exported numpy weights, not the torch model, are
+samples of one run are near duplicates. Each input set trains on the runs config.toml's
+``[vehicles]`` gives it: the whole fleet, or the grid's reference car alone (the paper's sets
+reproduce a network trained on one car); its validation rows are that car's held-out runs likewise. The exported numpy weights, not the torch model, are
 validated, so the figures describe exactly what the FMU computes.
 """
 
 from __future__ import annotations
 
 import math
+import multiprocessing
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +26,7 @@ from roadmu.estimator.network import Network
 from roadmu.metrics import ASPHALT_MIN, ICE_MAX, SNOW_MAX, Score
 from roadmu.training.config import TrainConfig
 from roadmu.training.dataset import Dataset
+from roadmu.training.fleet import REFERENCE_NAME
 from roadmu.training.model import FrictionNetwork
 
 CLASS_REFERENCE = {"ice": 0.1, "snow": 0.35, "asphalt": 0.9}  # the paper's reference values
@@ -67,6 +73,15 @@ class TrainedNetwork:
 AXLES = {"front": (0, 1), "rear": (2, 3)}  # wheel indices fl, fr | rl, rr
 
 
+def selected_rows(dataset: Dataset, config: TrainConfig, input_set: int, validation: bool) -> np.ndarray:
+    """Boolean mask of the training (or held-out) rows of ``input_set``: every vehicle's, or only the
+    reference car's when config.toml's ``[vehicles]`` says so."""
+    rows = dataset.rows(validation)
+    if config.vehicles[input_set] == "reference":
+        rows &= dataset.run_vehicles[dataset.run] == REFERENCE_NAME
+    return rows
+
+
 def train_network(
     dataset: Dataset, input_set: int, config: TrainConfig, progress: bool = True
 ) -> TrainedNetwork:  # the weight-file arrays include the training domain (training_domain)
@@ -77,8 +92,14 @@ def train_network(
     wheel (fl = fr, rl = rr); otherwise one network is shared by the four wheels.
     """
     start = time.perf_counter()
+    training = selected_rows(dataset, config, input_set, validation=False)
+    if not training.any():
+        raise ValueError(
+            f"input set {input_set}: the grid has no training run of its {config.vehicles[input_set]!r} "
+            "vehicles (config.toml [vehicles])"
+        )
     if not config.per_axle:
-        rows = dataset.rows(validation=False)
+        rows = training
         arrays, losses = _fit(
             dataset, rows, input_set, config, config.seed + input_set, progress, "all wheels"
         )
@@ -86,7 +107,7 @@ def train_network(
     fitted = {}
     losses = []
     for offset, (axle, wheels) in enumerate(AXLES.items()):
-        rows = dataset.rows(validation=False) & np.isin(dataset.wheel, wheels)
+        rows = training & np.isin(dataset.wheel, wheels)
         fitted[axle], axle_losses = _fit(
             dataset, rows, input_set, config, config.seed + 10 * input_set + offset, progress, axle
         )
@@ -95,15 +116,14 @@ def train_network(
     for name in ("W1", "b1", "W2", "b2", "W3", "b3", "W4", "b4"):
         front, rear = fitted["front"][name], fitted["rear"][name]
         arrays[name] = np.stack([front, front, rear, rear])
-    arrays.update(training_domain(dataset, input_set))
+    arrays.update(training_domain(dataset, input_set, training))
     return TrainedNetwork(input_set, arrays, losses, time.perf_counter() - start)
 
 
-def training_domain(dataset: Dataset, input_set: int) -> dict[str, np.ndarray]:
+def training_domain(dataset: Dataset, input_set: int, rows: np.ndarray) -> dict[str, np.ndarray]:
     """The domain arrays of roadmu.estimator.domain: the range of every input feature over the
-    training rows and of every calibration parameter over the training runs' vehicles (a dataset
+    training ``rows`` and of every calibration parameter over their runs' vehicles (a dataset
     without per-run calibrations drove the paper's car only)."""
-    rows = dataset.rows(validation=False)
     features = dataset.features[rows, : INPUT_SET_FEATURES[input_set]].astype(np.float64)
     runs = np.unique(dataset.run[rows])
     calibration = getattr(dataset, "calibration", None)
@@ -171,6 +191,43 @@ def _fit(
         torch.set_num_threads(threads)
 
 
+_worker: dict = {}
+
+
+def _init_worker(dataset: Dataset, config: TrainConfig) -> None:
+    _worker["dataset"], _worker["config"] = dataset, config
+
+
+def _train_in_worker(input_set: int) -> TrainedNetwork:
+    return train_network(_worker["dataset"], input_set, _worker["config"], progress=False)
+
+
+def train_networks(
+    dataset: Dataset, config: TrainConfig, jobs: int = 1, progress: bool = True
+) -> Iterator[TrainedNetwork]:
+    """Train ``config.input_sets``, yielding each TrainedNetwork in input-set order.
+
+    With ``jobs`` > 1 the input sets are fitted in that many processes at once. Every fit is seeded
+    by its own input set and axle and runs single-threaded, so the weights are byte-identical to a
+    one-process run (tests/test_training_train.py).
+    """
+    sets = list(config.input_sets)
+    jobs = max(1, min(jobs, len(sets)))
+    if jobs == 1:
+        for input_set in sets:
+            yield train_network(dataset, input_set, config, progress)
+        return
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(jobs, initializer=_init_worker, initargs=(dataset, config)) as pool:
+        bar = tqdm(
+            total=len(sets), desc=f"train {len(sets)} input sets, {jobs} processes", disable=not progress
+        )
+        for network in pool.imap(_train_in_worker, sets):
+            bar.update()
+            yield network
+        bar.close()
+
+
 def predict(arrays: dict[str, np.ndarray], features: np.ndarray, wheel: np.ndarray) -> np.ndarray:
     """The estimator's own numpy network on rows of raw features [n, >= input_set] of ``wheel`` [n].
 
@@ -190,9 +247,8 @@ def predict(arrays: dict[str, np.ndarray], features: np.ndarray, wheel: np.ndarr
     return estimate
 
 
-def validation_table(dataset: Dataset, arrays: dict[str, np.ndarray]) -> list[dict]:
-    """Per true-mu surface of the held-out runs: rows, outlier share, MAE (exported numpy network)."""
-    rows = dataset.rows(validation=True)
+def validation_table(dataset: Dataset, arrays: dict[str, np.ndarray], rows: np.ndarray) -> list[dict]:
+    """Per true-mu surface of the held-out ``rows``: rows, outlier share, MAE (exported numpy network)."""
     estimate = predict(arrays, dataset.features[rows], dataset.wheel[rows])
     truth = dataset.mu[rows].astype(np.float64)
     table = []

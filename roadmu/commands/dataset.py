@@ -37,6 +37,13 @@ def add_dataset_options(parser: argparse.ArgumentParser) -> None:
         help="the VehicleDynamics FMU to run (default: %(default)s)",
     )
     parser.add_argument(
+        "--vehicle",
+        type=Path,
+        metavar="CAR.toml",
+        help="your car's VehicleDynamics parameters (name = value lines, its data sheet): the grid's "
+        "fleet is drawn around it instead of the default fleet (README: 'Retrain for your own car')",
+    )
+    parser.add_argument(
         "--jobs",
         type=positive_int,
         default=os.cpu_count() or 1,
@@ -50,10 +57,18 @@ def add_dataset_options(parser: argparse.ArgumentParser) -> None:
     add_vehicle_fmu_options(parser)
 
 
+def car_parameters(args: argparse.Namespace) -> dict[str, float] | None:
+    """The ``--vehicle`` car's VehicleDynamics parameters, or None (FleetError names a faulty entry)."""
+    from roadmu.training.fleet import read_vehicle_file
+
+    return None if args.vehicle is None else read_vehicle_file(args.vehicle)
+
+
 def load_dataset(args: argparse.Namespace, rebuild: bool = False):
     """The dataset for the command-line options (cached, unless ``rebuild``)."""
     from roadmu.training.dataset import build_dataset, get_dataset, store
 
+    around = car_parameters(args)
     foreign, _ = foreign_vehicle(args.parser, args)
     vehicle = foreign or default_fmu(args.vehicle_dynamics)
     signals = args.signals if foreign else None
@@ -63,6 +78,7 @@ def load_dataset(args: argparse.Namespace, rebuild: bool = False):
             vehicle,
             args.jobs,
             not args.no_progress,
+            around=around,
             executor=args.executor,
             address=args.address,
             signals=signals,
@@ -75,6 +91,7 @@ def load_dataset(args: argparse.Namespace, rebuild: bool = False):
         args.jobs,
         args.cache_dir,
         not args.no_progress,
+        around=around,
         executor=args.executor,
         address=args.address,
         signals=signals,
@@ -83,6 +100,7 @@ def load_dataset(args: argparse.Namespace, rebuild: bool = False):
 
 def run(args: argparse.Namespace) -> int:
     from roadmu.training.dataset import DatasetError
+    from roadmu.training.fleet import FleetError
     from roadmu.training.grid import GridError
 
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(message)s")
@@ -92,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     try:
         dataset = load_dataset(args, rebuild=args.rebuild)
-    except (DatasetError, GridError, ValueError) as error:
+    except (DatasetError, FleetError, GridError, ValueError) as error:
         print(f"roadmu dataset: error: {error}")
         return 2
     seconds = time.perf_counter() - start

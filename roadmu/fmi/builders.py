@@ -17,17 +17,25 @@ from roadmu.fmi.c_fmu import FMI2, FMI3, FmiLayer, build_c_fmu
 from roadmu.fmi.native_estimator import native_estimator_builder
 from roadmu.fmi.python_fmu import python_builder
 
-
-def _c_builder(source_dir: Path, layer: FmiLayer = FMI2) -> Callable[[Path], Path]:
-    return lambda dest: build_c_fmu(source_dir, dest, layer=layer)
+Builder = Callable[..., Path]  # builder(dest_dir, weights_dir=None) -> the built FMU's path
 
 
-def _in_subfolder(folder: str, builder: Callable[[Path], Path]) -> Callable[[Path], Path]:
-    return lambda dest: builder(dest / folder)
+def _c_builder(source_dir: Path, layer: FmiLayer = FMI2) -> Builder:
+    def build(dest: Path, weights_dir: Path | None = None) -> Path:  # no network: weights do not apply
+        return build_c_fmu(source_dir, dest, layer=layer)
+
+    return build
 
 
-# Name -> function(dest_dir) -> fmu path, in build order.
-BUILDERS: dict[str, Callable[[Path], Path]] = {
+def _in_subfolder(folder: str, builder: Builder) -> Builder:
+    def build(dest: Path, weights_dir: Path | None = None) -> Path:
+        return builder(dest / folder, weights_dir=weights_dir)
+
+    return build
+
+
+# Name -> builder, in build order. weights_dir (a `roadmu train --out` folder) reaches the estimators.
+BUILDERS: dict[str, Builder] = {
     "VehicleDynamics": _c_builder(paths.VEHICLE_SOURCES / "VehicleDynamics"),
     "EmptyC": _c_builder(paths.FMU_SOURCES / "EmptyC"),
     "FrictionEstimator": python_builder("FrictionEstimator"),

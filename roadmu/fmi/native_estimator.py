@@ -68,6 +68,11 @@ def build_native_estimator(
         return build_c_fmu(stage, Path(dest_dir), generated=generated, layer=layer)
 
 
-def native_estimator_builder(model_dir: Path, layer: FmiLayer = FMI2) -> Callable[[Path], Path]:
-    """A build.py builder for the native estimator in ``model_dir`` (FMI version ``layer``)."""
-    return lambda dest: build_native_estimator(model_dir, dest, layer=layer)
+def native_estimator_builder(model_dir: Path, layer: FmiLayer = FMI2) -> Callable[..., Path]:
+    """A build.py builder for the native estimator in ``model_dir`` (FMI version ``layer``):
+    ``builder(dest, weights_dir=None)``, None being the shipped weights."""
+
+    def build(dest: Path, weights_dir: Path | None = None) -> Path:
+        return build_native_estimator(model_dir, dest, weights_dir or WEIGHTS_DIR, layer=layer)
+
+    return build

@@ -25,6 +25,7 @@ and its Python side only writes ``Fmi2Slave.guid`` into the XML at build time.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
@@ -82,6 +83,18 @@ def _stage_package(source: Path, dest: Path) -> None:
     shutil.copytree(source, dest, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
 
 
+def _replace_weights(staged: Path, weights_dir: Path) -> None:
+    """Put ``weights_dir``'s weight files and model card in place of a staged ``weights`` folder."""
+    files = sorted(weights_dir.glob("input_set_*.npz"))
+    if not files:
+        raise FileNotFoundError(f"{weights_dir}: no input_set_<n>.npz weight files")
+    shutil.rmtree(staged)
+    staged.mkdir()
+    for path in [*files, weights_dir / "model_card.json"]:
+        if path.exists():
+            shutil.copy(path, staged / path.name)
+
+
 def _run_pythonfmu(stage: Path, script: str, project_files: list[str], out_dir: Path) -> Path:
     command = [
         sys.executable,
@@ -115,8 +128,13 @@ def _interface_text(model_dir: Path) -> str:
     return (model_dir / "interface.toml").read_text()
 
 
-def build_python_fmu(model_dir: Path, dest_dir: Path) -> Path:
-    """Build ``model_dir`` (a folder as described above) into ``dest_dir/<Name>.fmu``; return its path."""
+def build_python_fmu(model_dir: Path, dest_dir: Path, weights_dir: Path | None = None) -> Path:
+    """Build ``model_dir`` (a folder as described above) into ``dest_dir/<Name>.fmu``; return its path.
+
+    ``weights_dir``: a folder of weight files (``input_set_<n>.npz`` and ``model_card.json``, as
+    ``roadmu train --out`` writes it) that replaces the ``weights`` folder of every staged package
+    that has one (default: the shipped weights).
+    """
     model_dir = Path(model_dir)
     interface_text = _interface_text(model_dir)
     with tempfile.TemporaryDirectory(prefix="roadmu-interface-") as tmp:
@@ -138,6 +156,8 @@ def build_python_fmu(model_dir: Path, dest_dir: Path) -> Path:
         (stage / INTERFACE_JSON).write_bytes(interface_json(interface))
         for package, source in sorted(packages.items()):
             _stage_package(source, stage / package)
+            if weights_dir is not None and (stage / package / "weights").is_dir():
+                _replace_weights(stage / package / "weights", Path(weights_dir))
         built = _run_pythonfmu(stage, script.name, [INTERFACE_JSON, *sorted(packages)], Path(tmp) / "out")
         with zipfile.ZipFile(built) as archive:
             files = {
@@ -152,6 +172,11 @@ def build_python_fmu(model_dir: Path, dest_dir: Path) -> Path:
     return write_fmu_archive(Path(dest_dir) / f"{name}.fmu", files)
 
 
-def python_builder(name: str) -> Callable[[Path], Path]:
-    """A build.py builder for the Python FMU in ``fmu_src/<name> (see roadmu.paths)``."""
-    return lambda dest: build_python_fmu(FMU_SOURCES / name, dest)
+def python_builder(name: str) -> Callable[..., Path]:
+    """A build.py builder for the Python FMU in ``fmu_src/<name>`` (see roadmu.paths):
+    ``builder(dest, weights_dir=None)``."""
+    return functools.partial(_build_named, name)
+
+
+def _build_named(name: str, dest: Path, weights_dir: Path | None = None) -> Path:
+    return build_python_fmu(FMU_SOURCES / name, dest, weights_dir)
