@@ -58,14 +58,19 @@ def test_each_run_keeps_its_vehicles_nominal_calibration_not_the_hidden_errors(s
     grid = shipped_grid
     names = {v.name for v in grid.vehicles.values()}
     assert "reference_car" in names and len(names) > 30
-    share = sum(v.name == "reference_car" for v in grid.vehicles.values()) / len(grid.vehicles)
-    assert 0.2 < share < 0.3
+    reference = [n for n, v in grid.vehicles.items() if v.name == "reference_car"]
+    assert len(reference) == len(grid.vehicles) // 2  # 3 loads and 3 fleet cars per cell, 1 + 1 per special
     for name, scenario in list(grid.scenarios.items())[::50]:
         vehicle = grid.vehicles[name]
         for key in CALIBRATION_NAMES:
             assert vehicle.calibration[key] == float(scenario.parameters.get(key, vehicle_default(key)))
-        errors = [scenario.parameters[f"radius_error_{w}"] for w in WHEELS]
-        assert max(abs(e) for e in errors) <= 0.02 and len(set(errors)) == 4
+        errors = [scenario.parameters.get(f"radius_error_{w}", 0.0) for w in WHEELS]
+        if name in reference:  # the catalogue's car: no hidden radius error, its load from mass_factor
+            assert errors == [0.0] * 4
+            factor = scenario.parameters["vehicle_mass"] / vehicle_default("vehicle_mass")
+            assert round(factor, 6) in (0.8, 1.0, 1.2) and name.endswith(f"_m{factor:g}")
+        else:
+            assert max(abs(e) for e in errors) <= 0.02 and len(set(errors)) == 4
         assert abs(scenario.parameters["mass_error"]) <= 0.05
 
 
@@ -95,7 +100,7 @@ def test_a_fleet_around_a_given_car_varies_it_by_the_shares(shipped_grid):
 
 def test_the_tiny_fleet_grid_drives_its_three_vehicles(tmp_path):
     grid = load_grid(write_fleet_grid(tmp_path))
-    assert len(grid.scenarios) == 6
+    assert len(grid.scenarios) == 12  # 3 surfaces x 2 profiles x (the reference car + 1 fleet car)
     assert {v.name for v in grid.vehicles.values()} <= {
         "reference_car",
         "fleet_000",

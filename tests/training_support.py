@@ -51,7 +51,7 @@ TINY_FLEET = (
 )
 TINY_FLEET_GRID = (
     SMALL_GRID.replace("seed = 18 ", 'fleet = "fleet.toml"\nseed = 18 ')
-    .replace("mass_factor = [1.0]", "vehicles = 1")
+    .replace("mass_factor = [1.0]", "mass_factor = [1.0]\nvehicles = 1")
     .replace("speed_kmh = [35, 50, 65, 80]", "speed_kmh = [50]")
 )
 

@@ -7,8 +7,12 @@ Random parts (noise level and seed, mass-estimate error, the run's vehicle and i
 errors) are drawn from a generator seeded by the grid seed and the run's name, so a run does not
 change when the grid around it grows.
 
-A grid that names a ``fleet`` (training/fleet.toml) drives ``axes.vehicles`` fleet vehicles per
-cell (surface x speed x profile); a grid without one drives the paper's car at each ``axes.mass_factor``.
+Every cell (surface x speed x profile) is driven by the reference car (the paper's, or the car a
+fleet is drawn ``around``) at each ``axes.mass_factor``; a grid that names a ``fleet``
+(training/fleet.toml) adds ``axes.vehicles`` fleet vehicles per cell, and each special road is then
+driven by the reference car and by ``special_vehicles`` fleet vehicles. The reference runs are what
+the paper's input sets train on (training/config.toml ``[vehicles]``); they have no hidden
+rolling-radius error, as the catalogue's car has none.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import math
 import tomllib
 import zlib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 
@@ -25,7 +29,7 @@ import numpy as np
 
 from roadmu.scenarios import Scenario, parse_catalogue
 from roadmu.scenarios.catalogue import vehicle_interface
-from roadmu.training.fleet import FLEET_PATH, Fleet, FleetError, Vehicle, load_fleet
+from roadmu.training.fleet import FLEET_PATH, REFERENCE_NAME, Fleet, FleetError, Vehicle, load_fleet
 
 GRID_PATH = Path(__file__).with_name("grid.toml")
 GRAVITY = 9.80665
@@ -133,14 +137,19 @@ class _Run:
     jump_after: float | None = None  # s of braking before the front axle meets the jump
 
 
-def _vehicle_of(rng: np.random.Generator, fleet: Fleet | None, mass_factor: float) -> tuple[Vehicle, dict]:
-    if fleet is None:
-        reference = Vehicle("reference_car", {})
-        return reference, {"vehicle_mass": float(vehicle_interface()["vehicle_mass"].start) * mass_factor}
-    return fleet.draw(rng)
+def _vehicle_of(
+    rng: np.random.Generator, fleet: Fleet | None, mass_factor: float | None
+) -> tuple[Vehicle, dict]:
+    """The run's vehicle and per-run parameters: the reference car at ``mass_factor`` times its mass,
+    or (``mass_factor`` None) a draw from the fleet."""
+    if mass_factor is None:
+        return fleet.draw(rng)
+    reference = fleet.reference if fleet is not None else Vehicle(REFERENCE_NAME, {})
+    mass = float(reference.parameters.get("vehicle_mass", vehicle_interface()["vehicle_mass"].start))
+    return reference, {"vehicle_mass": mass * mass_factor}
 
 
-def _entry(grid: dict, run: _Run, fleet: Fleet | None, mass_factor: float = 1.0) -> tuple[dict, Vehicle]:
+def _entry(grid: dict, run: _Run, fleet: Fleet | None, mass_factor: float | None) -> tuple[dict, Vehicle]:
     rng = _rng(int(grid["seed"]), run.name)
     noise = grid["noise"]
     low, high = noise["factor_range"]
@@ -186,11 +195,24 @@ def _entry(grid: dict, run: _Run, fleet: Fleet | None, mass_factor: float = 1.0)
     return entry, Vehicle(vehicle.name, {**vehicle.parameters, **extra}, vehicle.noise_factor)
 
 
-def _cell_runs(grid: dict, profiles: dict) -> list[tuple[_Run, float]]:
-    """Every surface x speed x profile cell, with its mass factors (no fleet) or vehicle draws."""
+RunDraw = tuple[_Run, float | None]  # a run and its reference-car mass factor, or None: a fleet draw
+
+
+def _drivers(template: _Run, factors: list, fleet_runs: int) -> list[RunDraw]:
+    """The runs of one cell or special road: the reference car at each mass factor, then fleet draws."""
+    name, text = template.name, template.description
+    runs = [
+        (replace(template, name=f"{name}_m{f:g}", description=f"{text}, mass x{f:g}"), float(f))
+        for f in factors
+    ]
+    return runs + [(replace(template, name=f"{name}_v{k}"), None) for k in range(fleet_runs)]
+
+
+def _cell_runs(grid: dict, profiles: dict) -> list[RunDraw]:
+    """Every surface x speed x profile cell, driven by the reference car and the fleet (module doc)."""
     surfaces, axes = grid["surfaces"], grid["axes"]
-    with_fleet = "fleet" in grid
-    repeats = int(axes.get("vehicles", 1)) if with_fleet else None
+    factors = _require(axes, "mass_factor", "grid axes")
+    repeats = int(axes.get("vehicles", 0)) if "fleet" in grid else 0
     runs = []
     for surface, mu in surfaces.items():
         for speed in axes["speed_kmh"]:
@@ -205,12 +227,7 @@ def _cell_runs(grid: dict, profiles: dict) -> list[tuple[_Run, float]]:
                     mu_for_driver=mu,
                     profile=profile,
                 )
-                if with_fleet:
-                    runs += [(cell_run(f"{cell}_v{k}", description=description), 1.0) for k in range(repeats)]
-                    continue
-                for mass_factor in _require(axes, "mass_factor", "grid axes (no fleet)"):
-                    name, text = f"{cell}_m{mass_factor:g}", f"{description}, mass x{mass_factor:g}"
-                    runs.append((cell_run(name, description=text), mass_factor))
+                runs += _drivers(cell_run(cell, description=description), factors, repeats)
     return runs
 
 
@@ -253,7 +270,11 @@ def grid_entries(grid: dict, fleet: Fleet | None = None) -> tuple[list[dict], di
         if profile.get("shape") not in PROFILE_SHAPES:
             raise GridError(f"profile {name!r}: shape must be one of {PROFILE_SHAPES}")
     entries, vehicles = [], {}
-    runs = _cell_runs(grid, profiles) + [(run, 1.0) for run in _special_runs(grid, profiles)]
+    special_vehicles = int(grid.get("special_vehicles", 0)) if "fleet" in grid else 0
+    specials = [
+        draw for run in _special_runs(grid, profiles) for draw in _drivers(run, [1.0], special_vehicles)
+    ]
+    runs = _cell_runs(grid, profiles) + specials
     for run, mass_factor in runs:
         entry, vehicle = _entry(grid, run, fleet, mass_factor)
         entries.append(entry)

@@ -26,6 +26,7 @@ from pathlib import Path
 from roadmu import fmu_info, paths
 from roadmu.batch import BatchError, RunSetup, default_jobs, estimator_column, run_scenarios
 from roadmu.commands.arguments import add_vehicle_fmu_options, default_fmu, foreign_vehicle, positive_int
+from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.estimator.network import WEIGHTS_DIR
 from roadmu.evaluation import Evaluation, evaluate_records
 from roadmu.paper_results import load_paper_results
@@ -42,6 +43,7 @@ INPUT_SET_LABELS = {
     4: r"4-input ($V_0, dV_x, \sigma_i, m_v$)",
     5: r"5-input ($V_0, dV_x, \sigma_i, m_v, P_i$)",
     6: r"6-input ($V_0, dV_x, \sigma_i, m_v, P_i, dP_i$)",
+    7: r"7-input set (the 6 + $\mu_{used}$, $F_b/F_z$, force-slip slope)",
     MODEL_BASED: "model-based reference (wheel-spin balance, Burckhardt fit)",
 }
 
@@ -55,9 +57,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--input-set",
-        choices=("4", "5", "6", "all"),
+        choices=(*map(str, INPUT_SETS), "all"),
         default="all",
-        help="classifier(s) of the paper's Fig. 1 to evaluate (default: %(default)s)",
+        help="network(s) to evaluate: the paper's Fig. 1 (4, 5, 6) or the physics set 7 (default: %(default)s)",
     )
     parser.add_argument(
         "--out", type=Path, default=Path("out/report"), help="output folder (default: %(default)s)"
@@ -213,7 +215,7 @@ def run_foreign(args: argparse.Namespace, input_sets: tuple[int, ...]) -> tuple[
 
 def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
-    input_sets = (4, 5, 6) if args.input_set == "all" else (int(args.input_set),)
+    input_sets = INPUT_SETS if args.input_set == "all" else (int(args.input_set),)
     foreign, _ = foreign_vehicle(args.parser, args)  # checks the map before any run
     vehicle = foreign or args.vehicle_dynamics
     default_model_based = args.fmu.parent / MODEL_BASED_FMU_NAME

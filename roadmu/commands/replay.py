@@ -17,6 +17,7 @@ from pathlib import Path
 
 from roadmu import paths
 from roadmu.commands.arguments import default_fmu
+from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.recordings import RecordingError
 from roadmu.replay import format_summary, replay
 from roadmu.signal_map import SignalMapError, load_signal_map
@@ -53,9 +54,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--input-set",
         type=int,
-        choices=(4, 5, 6),
+        choices=INPUT_SETS,
         default=None,
-        help="classifier of the paper's Fig. 1 (default: the FMU's, 6)",
+        help="network: the paper's Fig. 1 (4, 5, 6) or the physics set 7 (default: the FMU's input_set)",
     )
     parser.add_argument(
         "--fmu",
