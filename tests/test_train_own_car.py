@@ -51,7 +51,8 @@ def test_train_for_my_car_writes_weights_whose_domain_is_around_it(tmp_path, veh
     with np.load(weights_path(7, out)) as weights:
         low, high = weights["calibration_min"], weights["calibration_max"]
     radius = CALIBRATION_NAMES.index("wheel_radius")
-    assert 0.27 < low[radius] <= high[radius] < PAPER_CAR["wheel_radius"]  # around my 0.30 m, not the paper car
+    # around my 0.30 m wheels, not the paper car's
+    assert 0.27 < low[radius] <= high[radius] < PAPER_CAR["wheel_radius"]
 
 
 def test_misuse_exits_2_with_a_reason(tmp_path):
