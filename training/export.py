@@ -47,6 +47,24 @@ def grid_description(grid: Grid) -> dict:
     }
 
 
+TRAINED_ON = {
+    "reference": "the grid's reference-car runs (the paper's car at three loads, or the car of --vehicle)",
+    "fleet": "every run of the grid: the reference car and the fleet",
+}
+DEFAULT_SET_NOTE = (
+    "The estimator FMUs' default input_set (interface.toml), chosen on the foreign-vehicle suite's dev "
+    "part and the grid's validation runs, never on the paper's catalogue or the suite's test part."
+)
+
+
+def default_input_set() -> int:
+    """The estimator FMUs' default ``input_set``: its start value in the estimator's interface.toml."""
+    from roadmu.fmi.interface import load_interface
+    from roadmu.paths import FMU_SOURCES
+
+    return int(load_interface(FMU_SOURCES / "FrictionEstimator" / "interface.toml")["input_set"].start)
+
+
 def multiply_accumulates(n_features: int, hidden: int = HIDDEN) -> int:
     """Multiply-accumulates of one wheel's network evaluation: n inputs, three hidden layers, one output
     (the n normalisation divisions and 3 x hidden tanh come on top)."""
@@ -69,6 +87,7 @@ def _file_entry(network: TrainedNetwork, config: TrainConfig, validation: list[d
         "features": list(FEATURE_NAMES[:n]),
         "feature_units": list(FEATURE_UNITS[:n]),
         "multiply_accumulates_per_wheel": multiply_accumulates(n),
+        "trained_on": TRAINED_ON[config.vehicles[network.input_set]],
         "training_domain": _ranges(FEATURE_NAMES[:n], FEATURE_UNITS[:n], network.arrays, "domain"),
         "calibration_domain": _ranges(CALIBRATION_NAMES, CALIBRATION_UNITS, network.arrays, "calibration"),
         "feature_max": [float(v) for v in network.arrays["feature_max"]],
@@ -99,8 +118,11 @@ def export(
     card = {
         "status": "trained",
         "summary": (
-            "Trained by `roadmu train` on the `roadmu dataset` grid: the paper's eq. 5 networks (4-, 5- and "
-            "6-input) fitted in torch on features from the estimator's own feature code."
+            "Trained by `roadmu train` on the `roadmu dataset` grid (a reference car and a fleet of "
+            "vehicles): the paper's eq. 5 networks (4-, 5- and 6-input, on the reference car) and the "
+            "physics-informed input set 7 (the six plus utilised friction, normalised brake force and "
+            "force-slip slope from the vehicle calibration, on the whole fleet), fitted in torch on "
+            "features from the estimator's own feature code."
         ),
         "network": f"eq. 5: 3 hidden layers of {HIDDEN} tanh neurons + 1 linear output (40 neurons)",
         "domain_note": (
@@ -129,6 +151,8 @@ def export(
             f"{PAPER_TABLE_1}."
         ),
         "files": files,
+        "default_input_set": default_input_set(),
+        "default_input_set_note": DEFAULT_SET_NOTE,
     }
     card_path = out_dir / "model_card.json"
     card_path.write_text(json.dumps(card, indent=2, sort_keys=True) + "\n")
