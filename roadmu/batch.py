@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.estimator.inputs import WHEELS
 from roadmu.variants import EstimatorVariant, estimator_column, instance_name, network_variants
 
@@ -51,7 +52,7 @@ class RunSetup:
 
     vehicle_fmu: Path
     estimator_fmu: Path
-    input_sets: tuple[int, ...] = (4, 5, 6)
+    input_sets: tuple[int, ...] = INPUT_SETS
     step: float = 1e-3
     decimation: int = 1
     suite: str = "catalogue"  # roadmu.scenarios.suites: where the run names come from

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from roadmu.batch import instance_name
+from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.paths import FMU_SOURCES
 
 REFERENCE_DIR = FMU_SOURCES / "FrictionEstimator" / "references"
@@ -54,7 +55,7 @@ class Settings:
 
     step: float = 1e-3  # s, communication step
     decimation: int = 10  # record every n-th step
-    input_sets: tuple[int, ...] = (4, 5, 6)
+    input_sets: tuple[int, ...] = INPUT_SETS
     scenarios: tuple[str, ...] = ()
     tolerance: Tolerance = field(default_factory=Tolerance)
     estimator_guid: str = ""

@@ -43,7 +43,7 @@ class EstimatorParams:
     """The estimator's parameters, one per FMU parameter (units in the field comments)."""
 
     wheel_radius: float = PAPER_CAR["wheel_radius"]  # m
-    input_set: int = 6  # the paper's 4-, 5- or 6-input classifier, or 7 (physics features)
+    input_set: int = 7  # 7 (physics features, the FMUs' default) or the paper's 4-, 5-, 6-input classifier
     buffer_length: int = 10  # the paper's N
     sample_time: float = 0.01  # s
     brake_pressure_threshold: float = 2.0  # bar
