@@ -24,7 +24,7 @@ BAD = [
     ("dataset", "--jobs", "two"),
     ("train", "--epochs", "0"),
     ("sweep", "any.toml", "--jobs", "0"),
-    ("replay", "x.csv", "--input-set", "7"),
+    ("replay", "x.csv", "--input-set", "8"),
     ("ssp", "snow_45", "--out", "x.ssp", "--step", "0"),
 ]
 

@@ -10,7 +10,7 @@ from estimator_traces import braking
 
 from roadmu.estimator.calibration import CALIBRATION_NAMES, PAPER_CAR
 from roadmu.estimator.domain import Domain
-from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
+from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams, FrictionEstimator
 from roadmu.estimator.inputs import WHEELS
 from roadmu.estimator.network import WEIGHTS_DIR, save_weights, weights_path
 from roadmu.fmi import fmi_logging
@@ -26,6 +26,9 @@ FEATURE_RANGE = {
     "mass": (1700.0, 2600.0),
     "P": (-5.0, 250.0),
     "dP": (-3000.0, 3000.0),
+    "mu_used": (-3.0, 3.0),
+    "brake_norm": (-3.0, 3.0),
+    "slip_slope": (-50.0, 50.0),
 }
 CALIBRATION_RANGE = {"wheel_radius": (0.30, 0.36)}
 
@@ -33,7 +36,7 @@ CALIBRATION_RANGE = {"wheel_radius": (0.30, 0.36)}
 @pytest.fixture(scope="module")
 def weights(tmp_path_factory):
     directory = tmp_path_factory.mktemp("weights")
-    for input_set in (4, 5, 6):
+    for input_set in INPUT_SETS:
         with np.load(weights_path(input_set, WEIGHTS_DIR)) as shipped:
             arrays = {name: shipped[name] for name in shipped.files}
         names = [str(n) for n in arrays["feature_names"]]
@@ -87,13 +90,15 @@ def test_a_calibration_outside_the_domain_warns_naming_it(weights):
         (
             "warning",
             "calibration wheel_radius = 0.4 m is outside the training domain [0.3, 0.36] m of "
-            "input_set_6.npz; the estimates extrapolate",
+            f"input_set_{EstimatorParams().input_set}.npz; the estimates extrapolate",
         )
     ]
 
 
 def test_weights_without_a_domain_bound_nothing():
-    domain = Domain.load(weights_path(6, WEIGHTS_DIR), 6)
+    with np.load(weights_path(6, WEIGHTS_DIR)) as shipped:
+        arrays = {n: shipped[n] for n in shipped.files if not n.startswith(("domain_", "calibration_"))}
+    domain = Domain.of(arrays, 6)
     assert domain.in_domain(np.full((4, 6), 1e9), 1e9, np.ones(4, dtype=bool)).all()
     assert domain.calibration_warnings(dict.fromkeys(CALIBRATION_NAMES, -1.0), "x") == []
 

@@ -8,7 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from roadmu.estimator.features import FEATURE_NAMES
+from roadmu.estimator.domain import Domain
+from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams
+from roadmu.estimator.features import FEATURE_NAMES, INPUT_SET_FEATURES
 from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, layer_shapes, save_weights
 
 GRAVITY = 9.80665
@@ -36,8 +38,9 @@ def reference_mlp(arrays, x, wheel=None):
 
 def features_for(input_set: int, seed: int = 1) -> np.ndarray:
     rng = np.random.default_rng(seed)
-    base = np.array([20.0, -6.0, 0.05, 2150.0, 60.0, 300.0])[:input_set]
-    return base * (1 + 0.2 * rng.normal(size=(4, input_set)))
+    n = INPUT_SET_FEATURES[input_set]
+    base = np.array([20.0, -6.0, 0.05, 2150.0, 60.0, 300.0, 0.6, 0.6, 12.0])[:n]
+    return base * (1 + 0.2 * rng.normal(size=(4, n)))
 
 
 def test_forty_neurons_in_four_layers():
@@ -104,14 +107,23 @@ def test_the_shipped_weights_are_the_trained_ones_of_the_model_card():
     card = json.loads((WEIGHTS_DIR / "model_card.json").read_text())
     config = TrainConfig.load()
     assert card["status"] == "trained"
-    assert set(card["files"]) == {f"input_set_{n}.npz" for n in (4, 5, 6)}
+    assert set(card["files"]) == {f"input_set_{n}.npz" for n in INPUT_SETS}
+    assert card["default_input_set"] == EstimatorParams().input_set == 7
     for name, entry in card["files"].items():
+        n = INPUT_SET_FEATURES[entry["input_set"]]
         assert hashlib.sha256((WEIGHTS_DIR / name).read_bytes()).hexdigest() == entry["sha256"]
-        assert entry["features"] == list(FEATURE_NAMES[: entry["input_set"]])
+        assert entry["features"] == list(FEATURE_NAMES[:n])
         network = Network.load(WEIGHTS_DIR / name)
-        assert network.feature_names == FEATURE_NAMES[: entry["input_set"]]
+        assert network.feature_names == FEATURE_NAMES[:n]
         # The normalisation maxima live in the weight file and are those of the training config.
-        np.testing.assert_array_equal(network.feature_max, config.feature_max[: entry["input_set"]])
+        np.testing.assert_array_equal(network.feature_max, config.feature_max[:n])
+        # The training domain is in the file and in the card, and the card states the network's cost.
+        domain = Domain.load(WEIGHTS_DIR / name, n)
+        assert [entry["training_domain"][f]["min"] for f in FEATURE_NAMES[:n]] == list(domain.feature_min)
+        assert entry["multiply_accumulates_per_wheel"] == {4: 403, 5: 416, 6: 429, 7: 468}[entry["input_set"]]
+        assert entry["trained_on"].startswith(
+            "every run" if entry["input_set"] == 7 else "the grid's reference"
+        )
         assert network.per_wheel == entry["per_axle"]
         x = features_for(entry["input_set"])
         same_inputs = np.repeat(x[:1], 4, axis=0)

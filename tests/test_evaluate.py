@@ -12,6 +12,7 @@ import pytest
 from conftest import run_evaluate
 
 from roadmu.batch import estimator_column
+from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.evaluation import POOLS, evaluate_records
 from roadmu.paper_results import figure_of, load_paper_results
 from roadmu.report import ReportContext, correlation_rows, outlier_rows, render_report
@@ -46,7 +47,7 @@ def test_evaluate_writes_tables_figures_and_report(fmu_dir, tmp_path):
     scores = json.loads((out / "scores.json").read_text())
     assert set(scores["runs"]) == set(SUBSET)
     assert set(scores["pooled_correlation"]) == {
-        f"{pool}/{n}" for pool in POOLS for n in (4, 5, 6, "model_based")
+        f"{pool}/{n}" for pool in POOLS for n in (*INPUT_SETS, "model_based")
     }
     model_based = scores["runs"]["asphalt_50"]["estimators"]["model_based"]["all_wheels"]
     assert model_based["samples"] > 0 and 0.0 <= model_based["outlier_share"] <= 1.0

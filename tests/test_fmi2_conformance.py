@@ -12,6 +12,7 @@ import fmpy
 import pytest
 from conftest import run_fresh
 
+from roadmu.estimator.estimator import EstimatorParams
 from roadmu.fmi.conformance import PYTHONFMU_NOT_RUN, PYTHONFMU_UNREACHABLE_STATES, check_fmu, load_rules
 
 C_FMUS = ("VehicleDynamics", "EmptyC", "FrictionEstimatorNative", "DriverInputs")
@@ -192,7 +193,10 @@ def test_the_python_estimator_refuses_what_pythonfmu_lets_through_without_advanc
     """)
     assert data["h0"] == data["h-"] == data["after_terminate"] == 2  # fmi2Discard: refused
     assert data["mu_after_refused_steps"] and data["mu_after_bad_state"] and data["mu_after_terminate"]
-    assert data["input_set"] == [0, 6]  # ignored; getInteger reports the value in use
+    assert data["input_set"] == [
+        0,
+        EstimatorParams().input_set,
+    ]  # ignored; getInteger reports the value in use
     assert data["deserialize"] == data["set_bad_state"] == 0
     errors = data["errors"]
     assert errors[0].startswith(

@@ -116,7 +116,8 @@ def _random_weights(directory, per_wheel: bool, seed: int) -> None:
     for input_set in (4, 5, 6, 7):
         n = INPUT_SET_FEATURES[input_set]
         with np.load(weights_path(min(input_set, 6), WEIGHTS_DIR)) as shipped:
-            arrays = {name: shipped[name] for name in shipped.files}
+            # the shipped format without its training domain (the domain's width is the input set's)
+            arrays = {k: shipped[k] for k in shipped.files if not k.startswith(("domain_", "calibration_"))}
         if n > 6:  # set 7 (no shipped weights needed): the physics features' maxima of config.toml
             arrays["feature_names"] = np.array(FEATURE_NAMES)
             arrays["feature_max"] = np.concatenate([arrays["feature_max"], [1.5, 1.5, 50.0]])
