@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from estimator_traces import RADIUS, braking, cycles
 
-from roadmu.estimator.estimator import FrictionEstimator
+from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 from roadmu.estimator.features import (
     FEATURE_NAMES,
     V_STOP,
@@ -167,7 +167,7 @@ def test_buffer_length_changes_the_averaging_span():
 def test_compute_features_is_the_estimators_front_end():
     trace = cycles(step=2e-3)
     result = run(trace)
-    estimator = FrictionEstimator()  # input set 6: set 7's physics features are not computed
+    estimator = FrictionEstimator(EstimatorParams(input_set=6))  # set 7's physics features not computed
     n = estimator.n_features
     for k in range(len(trace.time)):
         estimator.step(*trace.row(k))
