@@ -99,16 +99,46 @@ class Cell:
         return self.expected == self.got
 
 
-class FmuStateCalls:
-    """What the drivers of both FMI versions share: the variables the table's calls use and its
-    FMU-state cells (``state_functions`` names the version's get, free, serialized-size, serialize
-    and deserialize functions, ``byte`` its byte type)."""
+class DriverBase:
+    """What the drivers of both FMI versions share: loading the binary, the way into each state, the
+    variables the table's calls use and its FMU-state cells (``state_functions`` names the version's
+    get, free, serialized-size, serialize and deserialize functions, ``byte`` its byte type). A
+    driver adds instantiate, free and one method per lifecycle call (None: no such call)."""
 
     state_functions: tuple[str, str, str, str, str]
     byte: type = ctypes.c_char
 
     def raw(self, name: str) -> Callable:
         raise NotImplementedError
+
+    def load(self, unzipdir: str, slave_class: type, token: str) -> None:
+        """Read the modelDescription and load the binary with fmpy's ``slave_class`` (FMU2Slave or
+        FMU3Slave); ``token`` names the description's attribute that holds the GUID."""
+        self.md = fmpy.read_model_description(unzipdir)
+        self.slave = slave_class(
+            guid=getattr(self.md, token),
+            unzipDirectory=unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="conformance",
+        )
+
+    def enter(self, state: str) -> int:
+        """A new instance in ``state`` (every call on the way must succeed)."""
+        c = self.instantiate()
+        if not c:
+            raise RuntimeError("instantiating with the modelDescription's token returned NULL")
+        setup = [self.setup_experiment] if self.setup_experiment else []  # FMI 2 only
+        path = {"instantiated": [], "initializationMode": [*setup, self.enter_initialization]}
+        path["stepComplete"] = [*path["initializationMode"], self.exit_initialization, self.first_step]
+        path["terminated"] = [*path["stepComplete"], self.terminate]
+        path["error"] = path["stepComplete"]
+        for call in path[state]:
+            status = call(c)
+            if status > 1:
+                raise RuntimeError(f"{call.__name__} returned {status_name(status)} on the way to {state}")
+        if state == "error":
+            self.get_real(c, UNKNOWN_VR)
+        return c
 
     def pick_variables(self, real: str, integer: str) -> None:
         """The step and the variables the table's calls use, from ``self.md`` (``real`` and
@@ -143,7 +173,7 @@ class FmuStateCalls:
         return self.raw(deserialize)(c, buffer, size.value // 2, ctypes.byref(copy))
 
 
-class _Driver(FmuStateCalls):
+class _Driver(DriverBase):
     """One loaded FMU binary; makes instances in a given state and calls raw FMI functions."""
 
     state_functions = (
@@ -155,13 +185,7 @@ class _Driver(FmuStateCalls):
     )
 
     def __init__(self, unzipdir: str) -> None:
-        self.md = fmpy.read_model_description(unzipdir)
-        self.slave = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=unzipdir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName="conformance",
-        )
+        self.load(unzipdir, FMU2Slave, "guid")
         self.resources = (Path(unzipdir) / "resources").as_uri().encode()
         self.pick_variables("Real", "Integer")
 
@@ -216,21 +240,8 @@ class _Driver(FmuStateCalls):
         if c:
             self.raw("fmi2FreeInstance")(c)
 
-    def enter(self, state: str) -> int:
-        """A new instance in ``state`` (every call on the way must succeed)."""
-        c = self.instantiate()
-        if not c:
-            raise RuntimeError("fmi2Instantiate returned NULL with the modelDescription's GUID")
-        path = [self.setup_experiment, self.enter_initialization, self.exit_initialization]
-        path += [lambda c: self.raw("fmi2DoStep")(c, 0.0, self.step, 1), self.terminate]
-        length = {"instantiated": 0, "initializationMode": 2, "stepComplete": 4, "terminated": 5, "error": 4}
-        for call in path[: length[state]]:
-            status = call(c)
-            if status > 1:
-                raise RuntimeError(f"{call.__name__} returned {STATUS_NAMES[status]} on the way to {state}")
-        if state == "error":
-            self.get_real(c, UNKNOWN_VR)
-        return c
+    def first_step(self, c: int) -> int:
+        return self.raw("fmi2DoStep")(c, 0.0, self.step, 1)
 
     def get_real(self, c: int, vr: int) -> int:
         value = (ctypes.c_double * 1)()

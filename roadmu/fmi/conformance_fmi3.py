@@ -18,10 +18,9 @@ import ctypes
 from collections.abc import Callable
 from pathlib import Path
 
-import fmpy
 from fmpy.fmi3 import FMU3Slave, fmi3IntermediateUpdateCallback, fmi3LogMessageCallback
 
-from roadmu.fmi.conformance import UNKNOWN_VR, FmuStateCalls
+from roadmu.fmi.conformance import DriverBase
 
 # The table's calls that FMI 3 has no counterpart of (see the module docstring; Driver3 has None).
 NO_FMI3_COUNTERPART = ("fmi2SetupExperiment", "fmi2GetRealStatus of fmi2LastSuccessfulTime", "fmi2CancelStep")
@@ -53,7 +52,7 @@ def _ignore_message(environment, status, category, message) -> None:
     """The conformance run judges statuses; the FMU's messages are not needed."""
 
 
-class Driver3(FmuStateCalls):
+class Driver3(DriverBase):
     """One loaded FMI 3 binary; makes instances in a given state and calls raw FMI 3 functions (the
     methods of conformance._Driver, each as its FMI 3 counterpart)."""
 
@@ -71,13 +70,7 @@ class Driver3(FmuStateCalls):
     setup_experiment = last_successful_time = cancel_step = None  # no FMI 3 counterpart
 
     def __init__(self, unzipdir: str) -> None:
-        self.md = fmpy.read_model_description(unzipdir)
-        self.slave = FMU3Slave(
-            guid=self.md.instantiationToken,
-            unzipDirectory=unzipdir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName="conformance",
-        )
+        self.load(unzipdir, FMU3Slave, "instantiationToken")
         self.resources = (str(Path(unzipdir) / "resources") + "/").encode()
         self.log = fmi3LogMessageCallback(_ignore_message)  # kept alive with the driver
         self.no_update = fmi3IntermediateUpdateCallback()
@@ -124,20 +117,8 @@ class Driver3(FmuStateCalls):
     def set_debug_logging(self, c: int) -> int:
         return self.raw("fmi3SetDebugLogging")(c, False, 0, None)
 
-    def enter(self, state: str) -> int:
-        """A new instance in ``state`` (every call on the way must succeed)."""
-        c = self.instantiate()
-        if not c:
-            raise RuntimeError("fmi3InstantiateCoSimulation returned NULL with the modelDescription's token")
-        path = [self.enter_initialization, self.exit_initialization]
-        path += [lambda c: self.do_step(c, self.step, start=0.0), self.terminate]
-        length = {"instantiated": 0, "initializationMode": 1, "stepComplete": 3, "terminated": 4, "error": 3}
-        for call in path[: length[state]]:
-            if call(c) > 1:
-                raise RuntimeError(f"{call.__name__} failed on the way to {state}")
-        if state == "error":
-            self.get_real(c, UNKNOWN_VR)
-        return c
+    def first_step(self, c: int) -> int:
+        return self.do_step(c, self.step, start=0.0)
 
     def get_real(self, c: int, vr: int) -> int:
         value = (ctypes.c_double * 1)()
