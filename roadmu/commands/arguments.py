@@ -1,11 +1,33 @@
-"""Argument types shared by the subcommands: numbers checked by argparse itself, so a bad value exits
-with status 2 and a usage line instead of a traceback, and FMU defaults built on first use."""
+"""What the subcommands' command lines share: the subcommand itself (its --help shows the module
+docstring as written), the --vehicle-dynamics option, numbers checked by argparse itself (so a bad
+value exits with status 2 and a usage line instead of a traceback), and FMU defaults built on first use."""
 
 from __future__ import annotations
 
 import argparse
 import math
 from pathlib import Path
+
+from roadmu import paths
+
+
+def add_command(
+    subparsers: argparse._SubParsersAction, name: str, summary: str, doc: str
+) -> argparse.ArgumentParser:
+    """The subcommand ``name``: ``summary`` in roadmu's --help, ``doc`` (its module docstring) laid out as
+    written in its own --help."""
+    return subparsers.add_parser(
+        name, help=summary, description=doc, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+
+
+def add_vehicle_dynamics_option(
+    parser: argparse.ArgumentParser,
+    default: Path | None = paths.VEHICLE_FMU,
+    summary: str = "the VehicleDynamics FMU to run (default: %(default)s)",
+) -> None:
+    """--vehicle-dynamics X.fmu: the VehicleDynamics FMU a command runs."""
+    parser.add_argument("--vehicle-dynamics", type=Path, default=default, metavar="X.fmu", help=summary)
 
 
 def positive_float(text: str) -> float:

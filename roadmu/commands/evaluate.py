@@ -25,7 +25,14 @@ from pathlib import Path
 
 from roadmu import fmu_info, paths
 from roadmu.batch import BatchError, RunSetup, default_jobs, estimator_column, run_scenarios
-from roadmu.commands.arguments import add_vehicle_fmu_options, default_fmu, foreign_vehicle, positive_int
+from roadmu.commands.arguments import (
+    add_command,
+    add_vehicle_dynamics_option,
+    add_vehicle_fmu_options,
+    default_fmu,
+    foreign_vehicle,
+    positive_int,
+)
 from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.estimator.network import WEIGHTS_DIR
 from roadmu.evaluation import Evaluation, evaluate_records
@@ -49,11 +56,8 @@ INPUT_SET_LABELS = {
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "evaluate",
-        help="score every catalogue run against the paper's tables",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+    parser = add_command(
+        subparsers, "evaluate", "score every catalogue run against the paper's tables", __doc__
     )
     parser.add_argument(
         "--input-set",
@@ -74,13 +78,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"model-based reference estimator FMU (default: {MODEL_BASED_FMU_NAME} beside --fmu)",
     )
     parser.add_argument("--no-model-based", action="store_true", help="score the network's input sets only")
-    parser.add_argument(
-        "--vehicle-dynamics",
-        type=Path,
-        default=paths.VEHICLE_FMU,
-        metavar="X.fmu",
-        help="the VehicleDynamics FMU to run (default: %(default)s)",
-    )
+    add_vehicle_dynamics_option(parser)
     parser.add_argument(
         "--scenarios",
         default=None,

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from roadmu import fmu_info, paths
 from roadmu.batch import BatchError, RunSetup, default_jobs, run_scenarios
-from roadmu.commands.arguments import default_fmu, positive_int
+from roadmu.commands.arguments import add_command, add_vehicle_dynamics_option, default_fmu, positive_int
 from roadmu.estimator.network import WEIGHTS_DIR
 from roadmu.regression import (
     REFERENCE_DIR,
@@ -42,12 +42,7 @@ from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "regress",
-        help="compare the estimator FMU with its golden results",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    parser = add_command(subparsers, "regress", "compare the estimator FMU with its golden results", __doc__)
     parser.add_argument(
         "--update",
         action="store_true",
@@ -65,12 +60,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="estimator FMU to test instead of FMU_DIR/FrictionEstimator.fmu",
     )
-    parser.add_argument(
-        "--vehicle-dynamics",
-        type=Path,
-        default=None,
-        metavar="X.fmu",
-        help="the VehicleDynamics FMU instead of FMU_DIR/VehicleDynamics.fmu",
+    add_vehicle_dynamics_option(
+        parser, None, "the VehicleDynamics FMU instead of FMU_DIR/VehicleDynamics.fmu"
     )
     parser.add_argument(
         "--references", type=Path, default=REFERENCE_DIR, help="reference folder (default: %(default)s)"

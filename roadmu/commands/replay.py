@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from roadmu import paths
-from roadmu.commands.arguments import default_fmu
+from roadmu.commands.arguments import add_command, default_fmu
 from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.recordings import RecordingError
 from roadmu.replay import format_summary, replay
@@ -24,11 +24,11 @@ from roadmu.signal_map import SignalMapError, load_signal_map
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "replay",
-        help="run the friction-estimator FMU over a measurement file (CSV, MDF4, BLF/ASC)",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        "run the friction-estimator FMU over a measurement file (CSV, MDF4, BLF/ASC)",
+        __doc__,
     )
     parser.add_argument("trace", type=Path, help="measurement file: .csv, .mf4, .blf or .asc")
     parser.add_argument(

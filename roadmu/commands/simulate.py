@@ -10,6 +10,7 @@ import numpy as np
 
 from roadmu import paths
 from roadmu.commands.arguments import (
+    add_vehicle_dynamics_option,
     add_vehicle_fmu_options,
     default_fmu,
     foreign_vehicle,
@@ -41,13 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=1,
         help="record every n-th communication point (default: %(default)s)",
     )
-    parser.add_argument(
-        "--vehicle-dynamics",
-        type=Path,
-        default=paths.VEHICLE_FMU,
-        metavar="X.fmu",
-        help="the VehicleDynamics FMU to run (default: %(default)s)",
-    )
+    add_vehicle_dynamics_option(parser)
     estimator = parser.add_mutually_exclusive_group()
     estimator.add_argument(
         "--estimator",

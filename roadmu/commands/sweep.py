@@ -15,16 +15,13 @@ import sys
 import time
 from pathlib import Path
 
-from roadmu.commands.arguments import positive_int
+from roadmu.commands.arguments import add_command, positive_int
 from roadmu.executors import EXECUTORS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "sweep",
-        help="robustness sweep of estimator FMUs (table, plots, summary)",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+    parser = add_command(
+        subparsers, "sweep", "robustness sweep of estimator FMUs (table, plots, summary)", __doc__
     )
     parser.add_argument("spec", type=Path, help="sweep specification (TOML), e.g. sweeps/smoke.toml")
     parser.add_argument(
