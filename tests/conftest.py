@@ -15,6 +15,12 @@ import pytest
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
+def run_roadmu(*args: object, timeout: float = 600) -> subprocess.CompletedProcess:
+    """``roadmu ARGS`` (``python -m roadmu.cli``) in a fresh interpreter at the repository root."""
+    command = [sys.executable, "-m", "roadmu.cli", *map(str, args)]
+    return subprocess.run(command, capture_output=True, text=True, cwd=REPO_ROOT, timeout=timeout)
+
+
 def run_evaluate(
     fmu_dir: Path, out: Path, *options: str, timeout: float = 300
 ) -> subprocess.CompletedProcess:
@@ -25,8 +31,7 @@ def run_evaluate(
         "--vehicle-dynamics",
         str(fmu_dir / "VehicleDynamics.fmu"),
     ]
-    command = [sys.executable, "-m", "roadmu.cli", "evaluate", *options, "--out", str(out), *fmus]
-    return subprocess.run(command, capture_output=True, text=True, cwd=REPO_ROOT, timeout=timeout)
+    return run_roadmu("evaluate", *options, "--out", out, *fmus, timeout=timeout)
 
 
 @pytest.fixture(scope="session")

@@ -9,13 +9,12 @@ import json
 import math
 import shutil
 import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPO_ROOT, run_fresh
+from conftest import REPO_ROOT, run_fresh, run_roadmu
 
 from roadmu.fmi.python_fmu import build_python_fmu
 
@@ -153,13 +152,7 @@ except SignalMapError as error:
 
 
 def roadmu(*args) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "roadmu.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=REPO_ROOT,
-        timeout=600,
-    )
+    return run_roadmu(*args, timeout=600)
 
 
 def test_simulate_cli_with_the_foreign_car(foreign, fmu_dir, tmp_path):

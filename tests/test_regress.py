@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPO_ROOT
+from conftest import REPO_ROOT, run_roadmu
 
 from roadmu.estimator.network import save_weights
 from roadmu.fmi.python_fmu import build_python_fmu
@@ -30,13 +29,7 @@ FMU_SRC = REPO_ROOT / "fmu_src"
 
 
 def regress(*args) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "roadmu.cli", "regress", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=REPO_ROOT,
-        timeout=600,
-    )
+    return run_roadmu("regress", *args, timeout=600)
 
 
 def test_the_committed_references_pass_on_freshly_built_fmus(fmu_dir):

@@ -3,22 +3,15 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 
 import numpy as np
-from conftest import REPO_ROOT
+from conftest import run_roadmu
 from estimator_traces import braking, in_process_estimates
 from fmpy.util import read_csv, write_csv
 
 
-def replay(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "roadmu.cli", "replay", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=REPO_ROOT,
-        timeout=300,
-    )
+def replay(*args) -> subprocess.CompletedProcess:
+    return run_roadmu("replay", *args, timeout=300)
 
 
 def test_replay_writes_estimates_and_prints_accuracy(fmu_dir, tmp_path):

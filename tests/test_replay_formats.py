@@ -11,14 +11,13 @@ the very same numbers at the estimator's grid points, and the replays must agree
 from __future__ import annotations
 
 import subprocess
-import sys
 
 import can
 import cantools
 import numpy as np
 import pytest
 from asammdf import MDF, Signal
-from conftest import REPO_ROOT
+from conftest import run_roadmu
 from estimator_traces import braking
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -126,13 +125,7 @@ def _write_log(fine: dict, path) -> None:
 
 
 def replay(*args) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "roadmu.cli", "replay", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=REPO_ROOT,
-        timeout=300,
-    )
+    return run_roadmu("replay", *args, timeout=300)
 
 
 def _estimates(path) -> np.ndarray:
