@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from roadmu.estimator.inputs import WHEELS
 from roadmu.recordings import Recording, RecordingError
 from roadmu.signal_map import SignalMap
 
@@ -24,7 +25,6 @@ MS_INTERVAL = 0.5  # s: a median sample interval at or above this looks like mil
 KMH = 3.6  # km/h per m/s
 RPM = 60 / (2 * math.pi)  # rpm per rad/s, 9.55
 RATIO_TOLERANCE = 0.15
-WHEELS = ("fl", "fr", "rl", "rr")
 
 
 def check_time_axis(recording: Recording, name: str, time: np.ndarray, scale: float) -> None:

@@ -16,13 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
+from roadmu.estimator.physics import GRAVITY
 from roadmu.evaluation import Evaluation, evaluate_records
 from roadmu.scenarios.foreign import ForeignSuite, foreign_suite
 from roadmu.scoring import WHEELS, RunScore, RunTrace, score_run
 from roadmu.variants import VariantKey
 from roadmu.variants import label as variant_label
 
-GRAVITY = 9.80665
 DECEL_BASELINE = "decel/g"
 DECEL_WINDOW = 0.3  # s, the speed difference over this span gives the deceleration ...
 DECEL_SMOOTHING = 0.1  # s, ... then a first-order low-pass of this time constant (both causal)

@@ -13,8 +13,6 @@ from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams
 from roadmu.estimator.features import FEATURE_NAMES, INPUT_SET_FEATURES
 from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, Network, layer_shapes, save_weights
 
-GRAVITY = 9.80665
-
 
 def random_arrays(input_set: int, wheels: int | None, seed: int = 0) -> dict[str, np.ndarray]:
     rng = np.random.default_rng(seed)

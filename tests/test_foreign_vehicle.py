@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from conftest import REPO_ROOT, run_fresh, run_roadmu
 
+from roadmu.estimator.inputs import WHEELS
 from roadmu.fmi.python_fmu import build_python_fmu
 
 HERE = Path(__file__).resolve().parent
-WHEELS = ("fl", "fr", "rl", "rr")
 RPM = 60 / (2 * math.pi)
 # VehicleDynamics name -> (ForeignCar name, unit, scale: foreign = inner * scale)
 RENAMED = {

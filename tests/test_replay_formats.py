@@ -20,7 +20,8 @@ from asammdf import MDF, Signal
 from conftest import run_roadmu
 from estimator_traces import braking
 
-WHEELS = ("fl", "fr", "rl", "rr")
+from roadmu.estimator.inputs import WHEELS
+
 W = tuple(w.upper() for w in WHEELS)
 DBC = f"""VERSION ""
 

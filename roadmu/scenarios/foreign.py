@@ -17,6 +17,7 @@ from functools import cache
 from pathlib import Path
 
 from roadmu.calibration import calibration_of
+from roadmu.estimator.physics import GRAVITY
 from roadmu.paths import TRAINING_DIR
 from roadmu.scenarios.catalogue import (
     CatalogueError,
@@ -28,7 +29,6 @@ from roadmu.scenarios.catalogue import (
 
 FOREIGN_PATH = TRAINING_DIR / "foreign.toml"
 PARTS = ("dev", "test")
-GRAVITY = 9.80665
 STEP_RISE = 0.15  # s, a pedal step reaches its level this fast
 
 
