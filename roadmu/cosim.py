@@ -533,7 +533,7 @@ class CoSimulation:
         """Steps 0 .. len(times) - 2 of the Jacobi scheme, recording every ``decimation``-th bus.
 
         The hot loop of every simulation (most of what a step of vehicle plus native estimator costs
-        is this loop, not the FMUs: 43.5 k instructions the vehicle alone, 70.9 k with the native
+        is this loop, not the FMUs: 45.1 k instructions the vehicle alone, 72.0 k with the native
         estimator, callgrind): the calls are bound once, with their arguments in their C types, by
         _Slave.step_calls, and called without ctypes' argument conversion (fmpy_raw.unconverted).
         """
