@@ -6,8 +6,8 @@ measurement runs in a fresh interpreter under ``valgrind --tool=callgrind``, onc
 2N steps; the difference divided by N is the cost of one step without the start-up.
 
 - fmpy loop: each FMU gets the five FMI calls per step of ``roadmu bench``'s loop
-  (roadmu/bench/fmu_loop.py) over the benchmark trace; the Python FMU also at input set 7 when its
-  weights ship;
+  (roadmu/bench/fmu_loop.py) over the benchmark trace, the FMUs of its table (roadmu.bench.report.loop_fmus:
+  the Python FMU also at input set 6 or 7, whichever is not its default);
 - closed loop (``--closed-loop``): roadmu/cosim.py's CoSimulation of asphalt_80 at 1 ms, the
   vehicle alone, with EmptyC and with FrictionEstimatorNative (N steps = N ms simulated).
 
@@ -27,17 +27,15 @@ import subprocess
 import sys
 import tempfile
 import textwrap
-import zipfile
 from pathlib import Path
 
 import numpy as np
 
-from roadmu.bench.report import PYTHON_WEIGHTS
+from roadmu.bench.report import loop_fmus
 from roadmu.bench.trace import catalogue_trace
 
 REPO = Path(__file__).resolve().parents[1]
 PAIRS = (("FrictionEstimator", "EmptyPython"), ("FrictionEstimatorNative", "EmptyC"))
-SET_7 = "FrictionEstimator, input set 7"
 CLOSED_LOOPS = {
     "VehicleDynamics alone": (),
     "+ EmptyC": ("EmptyC",),
@@ -96,20 +94,14 @@ def per_step(driver: str, arguments: list[str], steps: int, work: Path) -> float
     return (twice - once) / steps
 
 
-def ships_set_7(fmu: Path) -> bool:
-    with zipfile.ZipFile(fmu) as archive:
-        return f"{PYTHON_WEIGHTS}/input_set_7.npz" in archive.namelist()
-
-
 def loop_rows(fmu_dir: Path, steps: int, work: Path) -> dict[str, float]:
     trace = work / "trace.npy"
     np.save(trace, catalogue_trace(fmu_dir / "VehicleDynamics.fmu", 1e-3, max_steps=2 * steps))
-    runs = {name: [str(fmu_dir / f"{name}.fmu")] for pair in PAIRS for name in pair}
-    if ships_set_7(fmu_dir / "FrictionEstimator.fmu"):
-        runs[SET_7] = [str(fmu_dir / "FrictionEstimator.fmu"), "7"]
     counts = {}
-    for name, (fmu, *rest) in runs.items():
-        counts[name] = per_step(_LOOP_DRIVER, [fmu, str(trace), "{steps}", *rest], steps, work)
+    for name, fmu in loop_fmus(fmu_dir).items():
+        path, parameters = (fmu, {}) if isinstance(fmu, Path) else fmu
+        extra = [str(parameters["input_set"])] if parameters else []
+        counts[name] = per_step(_LOOP_DRIVER, [str(path), str(trace), "{steps}", *extra], steps, work)
         print(f"  fmpy loop: {name:<44}{counts[name]:>10.0f}", flush=True)
     return counts
 
@@ -140,7 +132,8 @@ def main() -> int:
         loop = loop_rows(args.fmu_dir, args.steps, Path(tmp))
         closed = closed_rows(args.fmu_dir, args.steps, Path(tmp)) if args.closed_loop else {}
     print("ratios")
-    for estimator, empty in (*PAIRS, *(((SET_7, "EmptyPython"),) if SET_7 in loop else ())):
+    others = tuple((name, "EmptyPython") for name in loop if name.startswith("FrictionEstimator, input set"))
+    for estimator, empty in (*PAIRS, *others):
         print(f"  {estimator} / {empty}: {loop[estimator] / loop[empty]:.3f}")
     alone = closed.get("VehicleDynamics alone")
     for label, count in closed.items():

@@ -22,6 +22,7 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import fmpy
 import numpy as np
 
 from roadmu.bench import bare_step, closed_loop, fmu_loop, memory, stack_usage
@@ -30,8 +31,9 @@ from roadmu.estimator.network import weights_path
 from roadmu.scenarios import load_catalogue
 
 LOOP_FMUS = ("EmptyPython", "FrictionEstimator", "EmptyC", "FrictionEstimatorNative")
-# The Python FMU once more at input set 7 (physics features, nine inputs) if its weights ship
-PYTHON_SET_7 = "FrictionEstimator, input set 7"
+# The Python FMU once more at each of these input sets that is not its default and whose weights ship
+# (6: the paper's best classifier; 7: nine inputs with the physics features)
+PYTHON_EXTRA_SETS = (6, 7)
 MEMORY_FMUS = ("EmptyC", "FrictionEstimatorNative")
 # EmptyC beside the estimators: what any second FMU costs the master per step
 CLOSED_LOOP_FMUS = ("EmptyC", "FrictionEstimator", "FrictionEstimatorNative")
@@ -43,6 +45,7 @@ TARGET_NETWORK_US = 0.5
 TARGET_REAL_TIME_FACTOR = 80.0
 TARGET_CYCLES_KB = 1024
 PYTHON_WEIGHTS = "resources/roadmu_estimator/weights"  # the weight files inside FrictionEstimator.fmu
+_PYTHON_SET = "FrictionEstimator, input set "
 
 
 @dataclass
@@ -62,11 +65,11 @@ class BenchResult:
         bare = self.bare["float64"]
         ratios = {
             "FrictionEstimator / EmptyPython": loop["FrictionEstimator"] / loop["EmptyPython"],
-            **(
-                {f"{PYTHON_SET_7} / EmptyPython": loop[PYTHON_SET_7] / loop["EmptyPython"]}
-                if PYTHON_SET_7 in loop
-                else {}
-            ),
+            **{
+                f"{name} / EmptyPython": cost / loop["EmptyPython"]
+                for name, cost in loop.items()
+                if name.startswith(_PYTHON_SET)
+            },
             "FrictionEstimatorNative / EmptyC": loop["FrictionEstimatorNative"] / loop["EmptyC"],
             "FrictionEstimator / FrictionEstimatorNative": loop["FrictionEstimator"]
             / loop["FrictionEstimatorNative"],
@@ -97,7 +100,7 @@ def run(
         raise FileNotFoundError(f"{fmu_dir} lacks {', '.join(missing)}.fmu: run python build.py first")
     vehicle = fmu_dir / "VehicleDynamics.fmu"
     trace = catalogue_trace(vehicle, step, max_steps=steps)
-    loop = fmu_loop.per_step_costs(_loop_fmus(fmu_dir), trace, step)
+    loop = fmu_loop.per_step_costs(loop_fmus(fmu_dir), trace, step)
     native = fmu_dir / "FrictionEstimatorNative.fmu"
     bare = bare_step.time_bare_steps(native, trace, step)
     stack = {name: stack_usage.step_stack_use(native, flags) for name, flags in bare_step.VARIANTS.items()}
@@ -114,12 +117,22 @@ def run(
     )
 
 
-def _loop_fmus(fmu_dir: Path) -> dict[str, Path | tuple[Path, dict[str, int]]]:
+def python_set_label(input_set: int) -> str:
+    return f"{_PYTHON_SET}{input_set}"
+
+
+def loop_fmus(fmu_dir: Path) -> dict[str, Path | tuple[Path, dict[str, int]]]:
+    """The fmpy loop's FMUs by label: LOOP_FMUS, and the Python FMU at its other shipped input sets."""
     fmus: dict[str, Path | tuple[Path, dict[str, int]]] = {n: fmu_dir / f"{n}.fmu" for n in LOOP_FMUS}
     python = fmu_dir / "FrictionEstimator.fmu"
+    default = next(
+        int(v.start) for v in fmpy.read_model_description(str(python)).modelVariables if v.name == "input_set"
+    )
     with zipfile.ZipFile(python) as archive:
-        if f"{PYTHON_WEIGHTS}/input_set_7.npz" in archive.namelist():
-            fmus[PYTHON_SET_7] = (python, {"input_set": 7})
+        shipped = archive.namelist()
+    for input_set in PYTHON_EXTRA_SETS:
+        if input_set != default and f"{PYTHON_WEIGHTS}/input_set_{input_set}.npz" in shipped:
+            fmus[python_set_label(input_set)] = (python, {"input_set": input_set})
     return fmus
 
 
@@ -188,7 +201,10 @@ def _ratio_rows(result: BenchResult) -> list[str]:
         "FrictionEstimatorNative / EmptyC": f"(target <= {TARGET_NATIVE_OVER_EMPTY_C:g})",
         "real-time factor, VehicleDynamics + FrictionEstimatorNative": f"(target >= {TARGET_REAL_TIME_FACTOR:g})",
         "FrictionEstimator / EmptyPython": f"(target <= {TARGET_PYTHON_OVER_EMPTY_PYTHON:g})",
-        f"{PYTHON_SET_7} / EmptyPython": f"(target <= {TARGET_PYTHON_OVER_EMPTY_PYTHON:g})",
+        **{
+            f"{python_set_label(n)} / EmptyPython": f"(target <= {TARGET_PYTHON_OVER_EMPTY_PYTHON:g})"
+            for n in PYTHON_EXTRA_SETS
+        },
     }
     lines = ["ratios"]
     for name, value in result.ratios().items():
