@@ -19,7 +19,7 @@ from roadmu.metrics import band_limits
 from roadmu.paper_results import PaperResults, figure_of
 from roadmu.scenarios import Scenario
 from roadmu.scoring import WHEELS, RunScore
-from roadmu.variants import VariantKey, label, title
+from roadmu.variants import VariantKey, default_input_set, label, title
 
 # roadmu's acceptance targets for the 6-input classifier (stated in the report's Targets table,
 # each beside the paper's own figure).
@@ -311,6 +311,11 @@ def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportCo
             else "."
         )
     )
+    out += [
+        "",
+        f"**Default input set of the estimator FMUs: {default_input_set()}** (`input_set`'s start value; "
+        "chosen on the foreign-vehicle suite's dev part, never on this catalogue or the suite's test part).",
+    ]
     if context.weights_status:
         out += ["", f"**Weights: {context.weights_status}.** {context.weights_summary or ''}".rstrip()]
     if context.weight_hashes:

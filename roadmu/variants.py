@@ -3,7 +3,7 @@
 A variant is one estimator FMU instance with its parameters, named by a key:
 
 - the network estimator (FrictionEstimator.fmu) once per input set, keys 4, 5, 6 (the paper's
-  classifiers), instances ``set4``, ``set5``, ``set6``;
+  classifiers) and 7 (the physics set, the FMUs' default), instances ``set4`` .. ``set7``;
 - the model-based reference estimator (FrictionEstimatorModelBased.fmu), key and instance
   ``model_based``: the bar a network must clear.
 
@@ -20,6 +20,14 @@ from pathlib import Path
 MODEL_BASED = "model_based"
 MODEL_BASED_FMU_NAME = "FrictionEstimatorModelBased.fmu"
 VariantKey = int | str
+
+
+def default_input_set() -> int:
+    """The estimator FMUs' default ``input_set``: its start value in the estimator's interface.toml."""
+    from roadmu.fmi.interface import load_interface
+    from roadmu.paths import FMU_SOURCES
+
+    return int(load_interface(FMU_SOURCES / "FrictionEstimator" / "interface.toml")["input_set"].start)
 
 
 def instance_name(key: VariantKey) -> str:

@@ -20,6 +20,7 @@ from roadmu.training.config import TrainConfig
 from roadmu.training.dataset import Dataset
 from roadmu.training.grid import Grid
 from roadmu.training.train import TrainedNetwork
+from roadmu.variants import default_input_set
 
 PAPER_TABLE_1 = {"ice": 0.01, "snow": 0.025, "asphalt": 0.0295}  # max outlier shares on training data
 
@@ -55,14 +56,6 @@ DEFAULT_SET_NOTE = (
     "The estimator FMUs' default input_set (interface.toml), chosen on the foreign-vehicle suite's dev "
     "part and the grid's validation runs, never on the paper's catalogue or the suite's test part."
 )
-
-
-def default_input_set() -> int:
-    """The estimator FMUs' default ``input_set``: its start value in the estimator's interface.toml."""
-    from roadmu.fmi.interface import load_interface
-    from roadmu.paths import FMU_SOURCES
-
-    return int(load_interface(FMU_SOURCES / "FrictionEstimator" / "interface.toml")["input_set"].start)
 
 
 def multiply_accumulates(n_features: int, hidden: int = HIDDEN) -> int:
