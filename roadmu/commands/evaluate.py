@@ -230,11 +230,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {path}")
         print(f"evaluate: foreign suite in {time.perf_counter() - started:.1f} s wall time")
         return 0
-    try:
-        names = selected_scenarios(args.scenarios)
-    except UnknownScenarioError as error:
-        print(f"roadmu evaluate: error: {error}", file=sys.stderr)
-        return 2
+    names = selected_scenarios(args.scenarios)  # checked by _misuse
     _note_stale_weights(args.fmu)
     references = (model_based_variant(args.model_based),) if args.model_based else ()
     signals = args.signals if foreign else None
@@ -278,6 +274,11 @@ def _misuse(args: argparse.Namespace, vehicle: Path, foreign: Path | None) -> st
             return f"{fmu} not found; build the FMUs with: python build.py"
     if args.suite == "all" and args.scenarios is not None:
         return "--scenarios picks runs of one suite; use --suite catalogue or foreign"
+    if args.suite == "catalogue":
+        try:
+            selected_scenarios(args.scenarios)
+        except UnknownScenarioError as error:
+            return str(error)
     return None
 
 
