@@ -29,6 +29,7 @@ from roadmu.bench import bare_step, closed_loop, fmu_loop, memory, stack_usage
 from roadmu.bench.trace import catalogue_trace
 from roadmu.estimator.network import weights_path
 from roadmu.scenarios import load_catalogue
+from roadmu.variants import default_input_set
 
 LOOP_FMUS = ("EmptyPython", "FrictionEstimator", "EmptyC", "FrictionEstimatorNative")
 # The Python FMU once more at each of these input sets that is not its default and whose weights ship
@@ -136,8 +137,11 @@ def loop_fmus(fmu_dir: Path) -> dict[str, Path | tuple[Path, dict[str, int]]]:
     return fmus
 
 
-def network_macs(input_set: int = 6) -> int:
-    """Multiply-accumulates of one eq. 5 evaluation for the four wheels (the FMU's default input set)."""
+def network_macs(input_set: int | None = None) -> int:
+    """Multiply-accumulates of one eq. 5 evaluation for the four wheels of ``input_set`` (default: the
+    FMU's default input set, the network the bare-step timer times)."""
+    if input_set is None:
+        input_set = default_input_set()
     with np.load(weights_path(input_set)) as weights:
         per_wheel = sum(
             weights[name].shape[-1] * weights[name].shape[-2] for name in ("W1", "W2", "W3", "W4")

@@ -9,8 +9,13 @@ import sys
 import time
 from pathlib import Path
 
-from roadmu import paths
-from roadmu.commands.arguments import add_vehicle_fmu_options, default_fmu, foreign_vehicle, positive_int
+from roadmu.commands.arguments import (
+    add_vehicle_dynamics_option,
+    add_vehicle_fmu_options,
+    default_fmu,
+    foreign_vehicle,
+    positive_int,
+)
 from roadmu.commands.sweep import add_ray_options
 
 
@@ -29,13 +34,7 @@ def add_dataset_options(parser: argparse.ArgumentParser) -> None:
     from roadmu.training.grid import GRID_PATH
 
     parser.add_argument("--grid", type=Path, default=GRID_PATH, help="training grid (default: %(default)s)")
-    parser.add_argument(
-        "--vehicle-dynamics",
-        type=Path,
-        default=paths.VEHICLE_FMU,
-        metavar="X.fmu",
-        help="the VehicleDynamics FMU to run (default: %(default)s)",
-    )
+    add_vehicle_dynamics_option(parser)
     parser.add_argument(
         "--vehicle",
         type=Path,
