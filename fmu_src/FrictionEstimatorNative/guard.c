@@ -104,33 +104,26 @@ static int check_mass(GuardState *state, double *mass, CheckedSample *out)
     return code;
 }
 
-static int check_wheel_speed(GuardState *state, const GuardLimits *limits, int i, double *w, CheckedSample *out)
-{
-    char value[32], name[16];
-    int code = range_fault(*w, limits->wheel_radius, -SPEED_TOLERANCE, SPEED_MAX, FAULT_NEGATIVE_SPEED,
-                           FAULT_ABSURD_SPEED);
-    if (!code) {
-        state->last_omega[i] = *w;
-        return 0;
-    }
-    snprintf(name, sizeof name, "omega_%s", WHEEL_NAMES[i]);
-    add_problem(out, "%s = %s %s", name, format_g(*w, value, sizeof value), "rad/s");
-    *w = state->last_omega[i];
-    return code;
-}
+/* One wheel's signal (wheel speed or pressure) against its range: kept and remembered when
+ * plausible; otherwise the problem is written as "<prefix><wheel> = <value> <unit>" and the last
+ * plausible value is held. */
+typedef struct {
+    const char *prefix, *unit;
+    double scale, low, high;
+    int low_code, high_code;
+} WheelSignal;
 
-static int check_pressure(GuardState *state, const GuardLimits *limits, int i, double *p, CheckedSample *out)
+static int check_wheel_signal(const WheelSignal *signal, int i, double *x, double *last, CheckedSample *out)
 {
     char value[32], name[16];
-    int code = range_fault(*p, 1.0, -PRESSURE_TOLERANCE, limits->pressure_max, FAULT_NEGATIVE_PRESSURE,
-                           FAULT_ABSURD_PRESSURE);
+    int code = range_fault(*x, signal->scale, signal->low, signal->high, signal->low_code, signal->high_code);
     if (!code) {
-        state->last_pressure[i] = *p;
+        *last = *x;
         return 0;
     }
-    snprintf(name, sizeof name, "p_%s", WHEEL_NAMES[i]);
-    add_problem(out, "%s = %s %s", name, format_g(*p, value, sizeof value), "bar");
-    *p = state->last_pressure[i];
+    snprintf(name, sizeof name, "%s%s", signal->prefix, WHEEL_NAMES[i]);
+    add_problem(out, "%s = %s %s", name, format_g(*x, value, sizeof value), signal->unit);
+    *x = *last;
     return code;
 }
 
@@ -139,6 +132,10 @@ void guard_check(GuardState *state, const GuardLimits *limits, double t, double 
 {
     char value[32], name[16];
     int code, mass_code, vehicle_ok, i;
+    const WheelSignal wheel_speed = {"omega_", "rad/s", limits->wheel_radius, -SPEED_TOLERANCE, SPEED_MAX,
+                                     FAULT_NEGATIVE_SPEED, FAULT_ABSURD_SPEED};
+    const WheelSignal wheel_pressure = {"p_", "bar", 1.0, -PRESSURE_TOLERANCE, limits->pressure_max,
+                                        FAULT_NEGATIVE_PRESSURE, FAULT_ABSURD_PRESSURE};
     out->problems[0] = '\0';
     code = check_vehicle_speed(state, &vx, out);
     mass_code = check_mass(state, &mass, out);
@@ -146,8 +143,8 @@ void guard_check(GuardState *state, const GuardLimits *limits, double t, double 
     code |= mass_code;
     for (i = 0; i < N_WHEELS; i++) {
         double w = omega[i], p = pressure[i];
-        int wheel_code = check_wheel_speed(state, limits, i, &w, out);
-        int pressure_code = check_pressure(state, limits, i, &p, out);
+        int wheel_code = check_wheel_signal(&wheel_speed, i, &w, &state->last_omega[i], out);
+        int pressure_code = check_wheel_signal(&wheel_pressure, i, &p, &state->last_pressure[i], out);
         if (is_stuck(state, i, t, vx, w, p, wheel_code == 0 && vehicle_ok, limits)) {
             wheel_code |= FAULT_STUCK_WHEEL;
             snprintf(name, sizeof name, "omega_%s", WHEEL_NAMES[i]);
