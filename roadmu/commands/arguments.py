@@ -21,6 +21,15 @@ def add_command(
     )
 
 
+def add_estimator_fmu_option(
+    parser: argparse.ArgumentParser,
+    default: Path | None = paths.ESTIMATOR_FMU,
+    summary: str = "friction-estimator FMU (default: %(default)s, built on first use)",
+) -> None:
+    """--fmu X.fmu: the friction-estimator FMU a command runs."""
+    parser.add_argument("--fmu", type=Path, default=default, metavar="X.fmu", help=summary)
+
+
 def add_vehicle_dynamics_option(
     parser: argparse.ArgumentParser,
     default: Path | None = paths.VEHICLE_FMU,

@@ -23,10 +23,11 @@ import sys
 import time
 from pathlib import Path
 
-from roadmu import fmu_info, paths
+from roadmu import fmu_info
 from roadmu.batch import BatchError, RunSetup, default_jobs, estimator_column, run_scenarios
 from roadmu.commands.arguments import (
     add_command,
+    add_estimator_fmu_option,
     add_vehicle_dynamics_option,
     add_vehicle_fmu_options,
     default_fmu,
@@ -68,9 +69,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--out", type=Path, default=Path("out/report"), help="output folder (default: %(default)s)"
     )
-    parser.add_argument(
-        "--fmu", type=Path, default=paths.ESTIMATOR_FMU, help="friction-estimator FMU (default: %(default)s)"
-    )
+    add_estimator_fmu_option(parser)
     parser.add_argument(
         "--model-based",
         type=Path,

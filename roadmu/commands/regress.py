@@ -21,7 +21,13 @@ from pathlib import Path
 
 from roadmu import fmu_info, paths
 from roadmu.batch import BatchError, RunSetup, default_jobs, run_scenarios
-from roadmu.commands.arguments import add_command, add_vehicle_dynamics_option, default_fmu, positive_int
+from roadmu.commands.arguments import (
+    add_command,
+    add_estimator_fmu_option,
+    add_vehicle_dynamics_option,
+    default_fmu,
+    positive_int,
+)
 from roadmu.estimator.network import WEIGHTS_DIR
 from roadmu.regression import (
     REFERENCE_DIR,
@@ -54,12 +60,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=paths.FMU_DIR,
         help="folder with VehicleDynamics.fmu and FrictionEstimator.fmu (default: %(default)s)",
     )
-    parser.add_argument(
-        "--fmu",
-        type=Path,
-        default=None,
-        help="estimator FMU to test instead of FMU_DIR/FrictionEstimator.fmu",
-    )
+    add_estimator_fmu_option(parser, None, "estimator FMU to test instead of FMU_DIR/FrictionEstimator.fmu")
     add_vehicle_dynamics_option(
         parser, None, "the VehicleDynamics FMU instead of FMU_DIR/VehicleDynamics.fmu"
     )

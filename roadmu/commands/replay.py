@@ -15,8 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from roadmu import paths
-from roadmu.commands.arguments import add_command, default_fmu
+from roadmu.commands.arguments import add_command, add_estimator_fmu_option, default_fmu
 from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.recordings import RecordingError
 from roadmu.replay import format_summary, replay
@@ -58,12 +57,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="network: the paper's Fig. 1 (4, 5, 6) or the physics set 7 (default: the FMU's input_set)",
     )
-    parser.add_argument(
-        "--fmu",
-        type=Path,
-        default=paths.ESTIMATOR_FMU,
-        help="friction-estimator FMU (default: %(default)s, built on first use)",
-    )
+    add_estimator_fmu_option(parser)
     parser.set_defaults(func=run)
 
 
