@@ -20,10 +20,10 @@ import numpy as np
 
 from roadmu.calibration import calibration_of
 from roadmu.cosim import Component, CoSimulation
-from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
-from roadmu.estimator.inputs import WHEELS
+from roadmu.estimator.features import FEATURE_NAMES, FeatureParams
 from roadmu.paths import VEHICLE_FMU
 from roadmu.scenarios.foreign import foreign_suite
+from roadmu.training.dataset import run_rows
 
 TYRE_LAWS = {0: "Magic Formula, mu-interpolated", 1: "Magic Formula, peak-scaled", 2: "Burckhardt"}
 
@@ -32,10 +32,7 @@ def band_medians(
     result: np.ndarray, params: FeatureParams, band: tuple[float, float]
 ) -> tuple[float, float, int]:
     """Median slip and secant slope [1] over the samples with mu_used in ``band``, and their count."""
-    omega = np.column_stack([result[f"omega_{w}"] for w in WHEELS])
-    pressure = np.column_stack([result[f"p_{w}"] for w in WHEELS])
-    trace = compute_features(result["time"], result["vx"], omega, pressure, result["mass"], params)
-    rows = trace.features[trace.updated]
+    rows = run_rows(result, params)["features"]  # the training dataset's rows of this run
     used = rows[:, FEATURE_NAMES.index("mu_used")]
     here = (used >= band[0]) & (used <= band[1])
     if not here.any():

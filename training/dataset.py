@@ -377,8 +377,10 @@ def get_dataset(
     executor: str = "local",
     address: str | None = None,
     signals: Path | None = None,
+    rebuild: bool = False,
 ) -> Dataset:
-    """The dataset of this grid, FMU (and signal map) and feature code: from the cache, or built and cached.
+    """The dataset of this grid, FMU (and signal map) and feature code: from the cache, or built and
+    cached (always built, and the cache entry replaced, with ``rebuild``).
 
     ``around``: VehicleDynamics parameters of a car to draw the grid's fleet around (grid.load_grid).
     ``signals``: the signal map of a foreign vehicle FMU (roadmu.signal_adapter).
@@ -387,7 +389,7 @@ def get_dataset(
         raise DatasetError(f"vehicle FMU not found: {vehicle_fmu} (run `python build.py`)")
     grid = load_grid(grid_path, around)
     key = cache_key(grid, Path(vehicle_fmu), signals)
-    cached = load_cached(key, cache_dir)
+    cached = None if rebuild else load_cached(key, cache_dir)
     if cached is not None:
         log.info("dataset %s from the cache (%d rows)", key, cached.features.shape[0])
         # The split is the grid's decision, not the simulation's: take it from the grid as it is now.

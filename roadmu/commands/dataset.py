@@ -65,25 +65,11 @@ def car_parameters(args: argparse.Namespace) -> dict[str, float] | None:
 
 def load_dataset(args: argparse.Namespace, rebuild: bool = False):
     """The dataset for the command-line options (cached, unless ``rebuild``)."""
-    from roadmu.training.dataset import build_dataset, get_dataset, store
+    from roadmu.training.dataset import get_dataset
 
     around = car_parameters(args)
     foreign, _ = foreign_vehicle(args.parser, args)
     vehicle = foreign or default_fmu(args.vehicle_dynamics)
-    signals = args.signals if foreign else None
-    if rebuild:
-        dataset = build_dataset(
-            args.grid,
-            vehicle,
-            args.jobs,
-            not args.no_progress,
-            around=around,
-            executor=args.executor,
-            address=args.address,
-            signals=signals,
-        )
-        store(dataset, args.cache_dir)
-        return dataset
     return get_dataset(
         args.grid,
         vehicle,
@@ -93,7 +79,8 @@ def load_dataset(args: argparse.Namespace, rebuild: bool = False):
         around=around,
         executor=args.executor,
         address=args.address,
-        signals=signals,
+        signals=args.signals if foreign else None,
+        rebuild=rebuild,
     )
 
 
