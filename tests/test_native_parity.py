@@ -19,6 +19,7 @@ from roadmu.estimator.network import WEIGHTS_DIR, Network, layer_shapes, save_we
 from roadmu.fmi.native_estimator import build_native_estimator
 from roadmu.paths import REPO_ROOT
 from roadmu.replay import run_fmu
+from roadmu.training.config import TrainConfig
 
 NATIVE_SOURCE = REPO_ROOT / "fmu_src" / "FrictionEstimatorNative"
 
@@ -120,7 +121,7 @@ def _random_weights(directory, per_wheel: bool, seed: int) -> None:
             arrays = {k: shipped[k] for k in shipped.files if not k.startswith(("domain_", "calibration_"))}
         if n > 6:  # set 7 (no shipped weights needed): the physics features' maxima of config.toml
             arrays["feature_names"] = np.array(FEATURE_NAMES)
-            arrays["feature_max"] = np.concatenate([arrays["feature_max"], [1.5, 1.5, 50.0]])
+            arrays["feature_max"] = TrainConfig.load().feature_max
             arrays["input_set"] = np.array(7)
         shapes = layer_shapes(n)
         for name, shape in shapes.items():
