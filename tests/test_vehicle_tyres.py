@@ -1,4 +1,4 @@
-"""VehicleDynamics' tyre formulations (tyre_model 0, 1, 2 and the shape scales) and per-wheel
+"""VehicleDynamics' tyre formulations (tyre_model 0, 1, 2, 3 and the shape scales) and per-wheel
 rolling-radius errors, against closed forms: the tyre law compiled on its own and called through
 ctypes, and the built FMU."""
 
@@ -71,7 +71,7 @@ def _ratios(lib, curve):
     return np.array([lib.tyre_force_ratio(ctypes.byref(curve), s) for s in SLIPS])
 
 
-@pytest.mark.parametrize("model", [0, 1, 2])
+@pytest.mark.parametrize("model", [0, 1, 2, 3])
 @pytest.mark.parametrize("mu", [0.05, 0.1, 0.35, 0.65, 0.9, 1.0])
 @pytest.mark.parametrize("stiffness, shape", [(1.0, 1.0), (0.8, 0.92), (1.25, 1.08)])
 def test_every_tyre_model_peaks_at_exactly_mu(tyre_library, model, mu, stiffness, shape):
@@ -121,6 +121,25 @@ def test_burckhardt_is_softer_per_newton_under_more_load(tyre_library):
     assert tyre_library.tyre_force_ratio(ctypes.byref(dry), s) == pytest.approx(expected, rel=2e-3)
 
 
+@pytest.mark.parametrize("mu", [0.1, 0.35, 0.9])
+def test_the_brush_model_is_its_closed_form(tyre_library, mu):
+    load = 6000.0
+    k = 20.0 * (load / 4000.0) ** -0.15  # the carcass' slip stiffness, the same on every road
+    curve = _curve(tyre_library, 3, mu, load)
+    assert curve.slope == pytest.approx(k, rel=1e-12)
+    sliding = 3.0 * mu / k  # full sliding: z = k s / (3 mu) = 1
+    for s in (0.1 * sliding, 0.5 * sliding, 0.9 * sliding):
+        z = k * s / (3.0 * mu)
+        assert tyre_library.tyre_force_ratio(ctypes.byref(curve), s) == pytest.approx(mu * (1 - (1 - z) ** 3))
+    assert tyre_library.tyre_force_ratio(ctypes.byref(curve), sliding) == pytest.approx(mu, rel=1e-12)
+    # the sliding fall: 15 % of the peak lost at a locked wheel, linear in between, held beyond
+    assert tyre_library.tyre_force_ratio(ctypes.byref(curve), 1.0) == pytest.approx(0.85 * mu)
+    halfway = (sliding + 1.0) / 2.0
+    assert tyre_library.tyre_force_ratio(ctypes.byref(curve), halfway) == pytest.approx(0.925 * mu)
+    # and a heavier load makes it softer per newton, as k ~ Fz^-0.15 says
+    assert _curve(tyre_library, 3, mu, 2.0 * load).slope == pytest.approx(k * 2.0**-0.15, rel=1e-12)
+
+
 def test_shape_scales_change_the_curve_and_one_leaves_it(tyre_library):
     nominal = _curve(tyre_library, 0, 0.65)
     assert _curve(tyre_library, 0, 0.65, stiffness=1.0, shape=1.0).slope == nominal.slope
@@ -128,7 +147,7 @@ def test_shape_scales_change_the_curve_and_one_leaves_it(tyre_library):
     assert _curve(tyre_library, 0, 0.65, shape=1.05).shape == pytest.approx(1.05 * nominal.shape)
 
 
-@pytest.mark.parametrize("model", [1, 2])
+@pytest.mark.parametrize("model", [1, 2, 3])
 @pytest.mark.parametrize("mu", [0.9, 0.35, 0.1])
 def test_abs_stops_near_the_friction_limit_with_every_tyre_model(vehicle_fmu, model, mu):
     v0 = 60 / 3.6
@@ -169,7 +188,7 @@ def test_a_radius_error_leaves_the_stop_to_the_road(vehicle_fmu):
     "name, value, logged",
     [
         ("tyre_model", -1, "parameter tyre_model = -1"),
-        ("tyre_model", 3, "parameter tyre_model = 3"),
+        ("tyre_model", 4, "parameter tyre_model = 4"),
         ("tyre_stiffness_scale", 0.0, "parameter tyre_stiffness_scale = "),
         ("radius_error_rr", -1.0, "parameter radius_error_rr = "),
     ],

@@ -97,7 +97,7 @@ static fmi2Status check_parameters(const ModelVariables *v, const FmuLogger *log
     };
     fmi2Status status = check_bounds(bounds, (int)(sizeof bounds / sizeof bounds[0]), log);
     if (v->tyre_model < 0 || v->tyre_model >= TYRE_MODEL_COUNT) {
-        fmu_log(log, fmi2Error, "logStatusError", "parameter tyre_model = %d is invalid: it must be 0, 1 or 2",
+        fmu_log(log, fmi2Error, "logStatusError", "parameter tyre_model = %d is invalid: it must be 0, 1, 2 or 3",
                 v->tyre_model);
         status = fmi2Error;
     }
@@ -200,8 +200,10 @@ static void tyre_step(const ModelVariables *v, VehicleState *s, int i, double lo
 {
     const TyreParams tyre = {v->tyre_model, v->tyre_stiffness_scale, v->tyre_shape_scale};
     double kappa = (s->omega[i] * w->radius - w->vx) / w->v_den;
-    /* the curve of models 0 and 1 depends on the road mu alone: made again only when that changes */
-    if (v->tyre_model == TYRE_BURCKHARDT || !s->curve_ready[i] || s->curve_mu[i] != s->mu[i]) {
+    /* the curve of models 0 and 1 depends on the road mu alone: made again only when that changes;
+     * Burckhardt's and the brush's depend on the load too: made at every step */
+    if (v->tyre_model == TYRE_BURCKHARDT || v->tyre_model == TYRE_BRUSH || !s->curve_ready[i] ||
+        s->curve_mu[i] != s->mu[i]) {
         s->curve[i] = tyre_curve(&tyre, s->mu[i], load);
         s->curve_mu[i] = s->mu[i];
         s->curve_ready[i] = 1;

@@ -1,4 +1,4 @@
-/* Tyre force laws. Three formulations, chosen per vehicle by the parameter tyre_model; in each the
+/* Tyre force laws. Four formulations, chosen per vehicle by the parameter tyre_model; in each the
  * resultant force never exceeds mu*Fz and reaches it at the curve's peak.
  *
  * 0: Magic Formula (Pacejka) F = D Fz sin(C atan(B s - E (B s - atan(B s)))) shaped by the road.
@@ -28,8 +28,17 @@
  *    c2' = c2 (Fz / 4000 N)^-0.3, so a heavily loaded tyre is softer per newton of load (the slip
  *    stiffness grows like Fz^0.7, the exponent typical of measured passenger-car tyres).
  *
+ * 3: brush model with a parabolic contact pressure (Pacejka, Tyre and Vehicle Dynamics, ch. 3): the
+ *    tread's bristles stick in the front of the contact patch and slide in its rear; with z = k s / (3 mu)
+ *    F/Fz = mu (1 - (1 - z)^3) up to full sliding at z = 1 (slip s* = 3 mu / k), where it reaches mu;
+ *    beyond it the sliding friction falls linearly to (1 - BRUSH_FALL) mu at s = 1 (rubber slides with
+ *    less friction than it grips). The slip stiffness k = BRUSH_STIFFNESS (Fz / 4000 N)^-0.15 is the
+ *    carcass', the same on every road as in model 1, but the approach to the peak is a cubic that ends in
+ *    a corner, and the load dependence is its own. A training law (with models 0 and 1); model 2 is kept
+ *    for the foreign-vehicle suite.
+ *
  * stiffness_scale and shape_scale vary a vehicle's tyre around these curves: they multiply B and C
- * (models 0, 1) or c2 and c3 (model 2); 1 leaves the curve as above.
+ * (models 0, 1), c2 and c3 (model 2) or k and the fall (model 3); 1 leaves the curve as above.
  *
  * Combined slip: the longitudinal slip kappa and the scaled lateral slip q*tan(alpha) form one
  * slip vector of length s; the force magnitude is the curve of s and points against the slip
@@ -71,6 +80,13 @@ static const BurckhardtAnchor BURCKHARDT[] = {
 #define BURCKHARDT_LOAD_REF 4000.0  /* [N] wheel load at which c2 is Burckhardt's */
 #define BURCKHARDT_LOAD_EXPONENT 0.3
 #define BURCKHARDT_LOAD_MIN 400.0   /* [N] the load factor is held below this (an unloaded wheel) */
+
+#define BRUSH_STIFFNESS 20.0       /* [1] k at BRUSH_LOAD_REF: slip stiffness C_x / Fz of a passenger-car tyre */
+#define BRUSH_LOAD_REF 4000.0      /* [N] */
+#define BRUSH_LOAD_EXPONENT 0.15   /* k ~ Fz^-0.15: C_x grows like Fz^0.85 */
+#define BRUSH_LOAD_MIN 400.0       /* [N] the load factor is held below this */
+#define BRUSH_FALL 0.15            /* share of the peak lost from full sliding to a locked wheel */
+#define BRUSH_SLIDING_MIN 1e-3     /* [1] smallest slip of full sliding (a road of mu ~ 0) */
 
 TyreCurve tyre_curve_for_mu(double mu)
 {
@@ -126,10 +142,38 @@ static TyreCurve burckhardt_curve(const TyreParams *tyre, double mu, double norm
     return curve;
 }
 
+static TyreCurve brush_curve(const TyreParams *tyre, double mu, double normal_load)
+{
+    TyreCurve curve;
+    const double load = normal_load > BRUSH_LOAD_MIN ? normal_load : BRUSH_LOAD_MIN;
+    curve.model = TYRE_BRUSH;
+    curve.peak = mu > 0.0 ? mu : 0.0;
+    curve.stiffness = BRUSH_STIFFNESS * tyre->stiffness_scale * pow(load / BRUSH_LOAD_REF, -BRUSH_LOAD_EXPONENT);
+    curve.shape = BRUSH_FALL * tyre->shape_scale;
+    curve.curvature = 3.0 * curve.peak / curve.stiffness; /* full sliding: z = 1 */
+    if (curve.curvature > 1.0) curve.curvature = 1.0;
+    if (curve.curvature < BRUSH_SLIDING_MIN) curve.curvature = BRUSH_SLIDING_MIN;
+    curve.slope = 3.0 * curve.peak / curve.curvature; /* = k unless the sliding slip is bounded */
+    return curve;
+}
+
+static double brush_force_ratio(const TyreCurve *curve, double slip)
+{
+    const double sliding = curve->curvature;
+    double rest;
+    if (slip < sliding) {
+        rest = 1.0 - slip / sliding;
+        return curve->peak * (1.0 - rest * rest * rest);
+    }
+    if (sliding >= 1.0) return curve->peak;
+    return curve->peak * (1.0 - curve->shape * ((slip < 1.0 ? slip : 1.0) - sliding) / (1.0 - sliding));
+}
+
 TyreCurve tyre_curve(const TyreParams *tyre, double mu, double normal_load)
 {
     TyreCurve curve;
     if (tyre->model == TYRE_BURCKHARDT) return burckhardt_curve(tyre, mu, normal_load);
+    if (tyre->model == TYRE_BRUSH) return brush_curve(tyre, mu, normal_load);
     if (tyre->model == TYRE_MF_PEAK_SCALED) {
         curve.model = TYRE_MF_PEAK_SCALED;
         curve.peak = mu > 0.0 ? mu : 0.0;
@@ -148,6 +192,7 @@ TyreCurve tyre_curve(const TyreParams *tyre, double mu, double normal_load)
 double tyre_force_ratio(const TyreCurve *curve, double slip)
 {
     double bs;
+    if (curve->model == TYRE_BRUSH) return brush_force_ratio(curve, slip);
     if (curve->model == TYRE_BURCKHARDT) {
         double s = slip < 1.0 ? slip : 1.0;
         return curve->peak * curve->curvature * (1.0 - exp(-curve->stiffness * s) - curve->shape * s);
