@@ -29,6 +29,7 @@ FEATURE_RANGE = {
     "mu_used": (-3.0, 3.0),
     "brake_norm": (-3.0, 3.0),
     "slip_slope": (-50.0, 50.0),
+    "slip_adapted": (-1.0, 1.0),
 }
 CALIBRATION_RANGE = {"wheel_radius": (0.30, 0.36)}
 

@@ -18,8 +18,12 @@ MU_USED, BRAKE_NORM, SLOPE = (FEATURE_NAMES.index(n) for n in ("mu_used", "brake
 
 
 def _steady_features(params: FeatureParams, slip: float = SLIP) -> np.ndarray:
-    """Features [4, 9] in the middle of a stop with constant deceleration, slip and pressure."""
-    trace = braking(decel=DECEL, slip=slip, pressure_rate=1000.0, pressure_max=PRESSURE, mass=MASS)
+    """Features [4, 10] in the middle of a stop with constant deceleration, slip and pressure."""
+    # The trace's slip steps to ``slip`` at t_brake; off the 10 ms sample grid, no sample sees it
+    # before the pressure reaches the brake threshold (it would enter the free-rolling slip).
+    trace = braking(
+        t_brake=1.005, decel=DECEL, slip=slip, pressure_rate=1000.0, pressure_max=PRESSURE, mass=MASS
+    )
     result = compute_features(trace.time, trace.vx, trace.omega, trace.pressure, trace.mass, params)
     k = np.searchsorted(trace.time, 2.0)  # 1 s into the stop: buffers hold steady samples only
     assert result.updated[k - 10 : k + 1].any()

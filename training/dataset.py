@@ -45,7 +45,7 @@ CACHE_DIR = DATASET_CACHE_DIR
 FORMAT_VERSION = 3
 ESTIMATOR_SOURCE_DIR = Path(feature_code.__file__).resolve().parent
 # The modules compute_features runs (features.py and what it imports; a test keeps this list complete).
-FEATURE_MODULES = ("features.py", "calibration.py", "inputs.py", "physics.py", "state.py")
+FEATURE_MODULES = ("features.py", "calibration.py", "inputs.py", "physics.py", "free_rolling.py", "state.py")
 
 
 class DatasetError(RuntimeError):

@@ -24,6 +24,8 @@ void features_reset(FeatureState *state)
         state->clean[i] = 0;
         state->published[i] = 0;
         state->updated[i] = 0;
+        state->slip_offset[i] = 0.0;
+        state->offset_count[i] = 0;
         for (j = 0; j < N_FEATURES; j++) state->features[i][j] = 0.0;
     }
     for (i = 0; i < BUFFER_LENGTH_MAX; i++)
@@ -32,8 +34,9 @@ void features_reset(FeatureState *state)
 
 static double clip_unit(double x) { return x < -1.0 ? -1.0 : (x > 1.0 ? 1.0 : x); }
 
+/* Buffer one sample; its slip ratio per wheel [1] goes to slip. */
 static void push(FeatureState *s, const FeatureParams *params, double t, double vx, const double omega[N_WHEELS],
-                 const double pressure[N_WHEELS], const int wheel_ok[N_WHEELS])
+                 const double pressure[N_WHEELS], const int wheel_ok[N_WHEELS], double slip[N_WHEELS])
 {
     const double dt = t - s->prev_t;
     const int has_prev = dt > 0; /* false on the first push (prev_t is NaN) */
@@ -44,7 +47,7 @@ static void push(FeatureState *s, const FeatureParams *params, double t, double 
     int i;
     row[0] = has_prev ? (vx - s->prev_vx) / dt : 0.0;
     for (i = 0; i < N_WHEELS; i++) {
-        row[1 + i] = clip_unit((vx - omega[i] * params->wheel_radius) * scale);
+        row[1 + i] = slip[i] = clip_unit((vx - omega[i] * params->wheel_radius) * scale);
         row[5 + i] = pressure[i];
         row[9 + i] = has_prev ? (pressure[i] - s->prev_p[i]) / dt : 0.0;
         row[13 + i] = has_prev ? (omega[i] - s->prev_omega[i]) / dt : 0.0;
@@ -64,10 +67,10 @@ static void push(FeatureState *s, const FeatureParams *params, double t, double 
 
 static double clip(double x, double limit) { return x < -limit ? -limit : (x > limit ? limit : x); }
 
-/* physics.py wheel_friction_features: mu_used, brake_norm, slip_slope of every wheel into out[i][0..2],
- * from the buffer means (dVx, slip, P, domega) and the mass [kg]. */
+/* physics.py wheel_friction_features: mu_used, brake_norm, slip_slope, slip_adapted of every wheel into
+ * out[i][0..3], from the buffer means (dVx, slip, P, domega), the free-rolling slips and the mass [kg]. */
 static void friction_features(const FeatureParams *params, double mass, const double means[N_BUFFER_COLUMNS],
-                              double out[N_WHEELS][3])
+                              const double slip_offset[N_WHEELS], double out[N_WHEELS][N_PHYSICS])
 {
     const double length = params->wheelbase, a = params->cg_to_front, h = params->cg_height, ax = means[0];
     const double floor_load = FZ_FLOOR_SHARE * mass * GRAVITY / 4.0;
@@ -79,13 +82,36 @@ static void friction_features(const FeatureParams *params, double mass, const do
     for (i = 0; i < N_WHEELS; i++) {
         const double gain = i < 2 ? params->brake_gain_front : params->brake_gain_rear;
         const double load = i < 2 ? load_front : load_rear;
-        const double pressure = means[5 + i], slip = means[1 + i];
+        const double pressure = means[5 + i], slip = means[1 + i] - slip_offset[i];
         const double brake_force = gain * pressure / params->wheel_radius;
         const double road_force = (gain * pressure + params->wheel_inertia * means[13 + i]) / params->wheel_radius;
         const double mu_used = clip(road_force / load, MU_USED_MAX);
         out[i][0] = mu_used;
         out[i][1] = clip(brake_force / load, MU_USED_MAX);
         out[i][2] = clip(mu_used / (slip > SLOPE_SLIP_FLOOR ? slip : SLOPE_SLIP_FLOOR), SLOPE_MAX);
+        out[i][3] = slip;
+    }
+}
+
+/* free_rolling.py: while the car rolls free (not braking, fast, buffer-mean |dVx| small), the slip of
+ * this sample updates the free-rolling slip of each wheel whose buffer is clean: a running mean, then
+ * exponential. */
+static void adapt_radius(FeatureState *s, const FeatureParams *params, double vx, const double slip[N_WHEELS])
+{
+    const int n = params->buffer_length;
+    const double memory_real = floor(FREE_ROLLING_TIME / params->sample_time + 0.5);
+    const int memory = memory_real > 1.0 ? (int)memory_real : 1;
+    double total = 0.0, dvx;
+    int r, i;
+    for (r = 0; r < n; r++) total += s->buffer[r][0];
+    dvx = total / n;
+    if (s->braking || !(vx >= FREE_ROLLING_MIN_SPEED) || !(dvx >= -FREE_ROLLING_MAX_ACCEL) ||
+        !(dvx <= FREE_ROLLING_MAX_ACCEL))
+        return;
+    for (i = 0; i < N_WHEELS; i++) {
+        if (s->clean[i] < n) continue; /* dVx is a mean of real samples only then */
+        s->offset_count[i] = s->offset_count[i] < memory ? s->offset_count[i] + 1 : memory;
+        s->slip_offset[i] = s->slip_offset[i] + (slip[i] - s->slip_offset[i]) / s->offset_count[i];
     }
 }
 
@@ -131,7 +157,7 @@ int features_update(FeatureState *s, const FeatureParams *params, double t, doub
                     const double omega[N_WHEELS], const double pressure[N_WHEELS], double mass,
                     const int wheel_ok[N_WHEELS])
 {
-    double k;
+    double k, slip[N_WHEELS];
     int i, any_ready = 0, ready[N_WHEELS];
     if (s->any_updated) {
         for (i = 0; i < N_WHEELS; i++) s->updated[i] = 0;
@@ -141,19 +167,20 @@ int features_update(FeatureState *s, const FeatureParams *params, double t, doub
     k = floor((t - s->t0) / params->sample_time + GRID_TOLERANCE);
     if (k <= (double)s->sample_index) return 0;
     s->sample_index = (long long)k;
-    push(s, params, t, vx, omega, pressure, wheel_ok);
+    push(s, params, t, vx, omega, pressure, wheel_ok, slip);
     track_braking(s, params, t, vx, pressure);
+    adapt_radius(s, params, vx, slip);
     if (s->braking && fmax(V_STOP, params->estimate_min_speed) < vx && vx < WINDOW_FRACTION * s->v0) {
         const int n = params->buffer_length;
         for (i = 0; i < N_WHEELS; i++) any_ready |= ready[i] = s->clean[i] >= n;
         if (any_ready) {
-            double means[N_BUFFER_COLUMNS] = {0.0}, physics[N_WHEELS][3];
+            double means[N_BUFFER_COLUMNS] = {0.0}, physics[N_WHEELS][N_PHYSICS];
             int r, c;
             /* buffer.mean(axis=0): rows summed in index order, then divided by N */
             for (r = 0; r < n; r++)
                 for (c = 0; c < N_BUFFER_COLUMNS; c++) means[c] += s->buffer[r][c];
             for (c = 0; c < N_BUFFER_COLUMNS; c++) means[c] /= n;
-            friction_features(params, mass, means, physics);
+            friction_features(params, mass, means, s->slip_offset, physics);
             for (i = 0; i < N_WHEELS; i++) {
                 s->updated[i] = ready[i];
                 if (!ready[i]) continue;
@@ -166,6 +193,7 @@ int features_update(FeatureState *s, const FeatureParams *params, double t, doub
                 s->features[i][6] = physics[i][0];
                 s->features[i][7] = physics[i][1];
                 s->features[i][8] = physics[i][2];
+                s->features[i][9] = physics[i][3];
                 s->published[i] = 1;
             }
             s->any_updated = 1;

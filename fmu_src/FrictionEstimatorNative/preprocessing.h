@@ -5,8 +5,9 @@
  * denominator floor).
  *
  * Per wheel the features are, in this order: V0 [m/s], dVx [m/s2], slip [1], mass [kg],
- * P [bar], dP [bar/s], then the physics features of physics.py: mu_used, brake_norm, slip_slope [1].
- * The 4-, 5- and 6-input classifiers use the first 4, 5 or 6, input set 7 all nine.
+ * P [bar], dP [bar/s], then the physics features of physics.py: mu_used, brake_norm, slip_slope,
+ * slip_adapted [1] (the slip relative to the wheel's free-rolling slip, free_rolling.py).
+ * The 4-, 5- and 6-input classifiers use the first 4, 5 or 6, input set 7 all ten.
  */
 #ifndef PREPROCESSING_H
 #define PREPROCESSING_H
@@ -46,6 +47,8 @@ typedef struct {
     int published[N_WHEELS];  /* wheels that got features during the current braking */
     int updated[N_WHEELS];    /* wheels whose features the last update refreshed */
     int any_updated;
+    double slip_offset[N_WHEELS]; /* [1] free-rolling slip per wheel (free_rolling.py) */
+    int offset_count[N_WHEELS];   /* samples in its running mean (<= the memory) */
 } FeatureState;
 
 void features_reset(FeatureState *state);

@@ -9,13 +9,14 @@ Per wheel i the features are, in this order (:data:`FEATURE_NAMES`, SI units in 
 - ``P``    [bar]    eq. 3, mean brake pressure of the wheel over the buffer;
 - ``dP``   [bar/s]  eq. 4, mean pressure gradient of the wheel over the buffer.
 
-- ``mu_used``, ``brake_norm``, ``slip_slope`` [1]: the physics-informed features of physics.py
-  (utilised friction from the wheel-spin balance and the load transfer, normalised brake force,
-  secant slope of the force-slip curve), computed from the same buffer means and the vehicle
-  calibration; the buffer holds each wheel's angular acceleration for them.
+- ``mu_used``, ``brake_norm``, ``slip_slope``, ``slip_adapted`` [1]: the physics-informed features
+  of physics.py (utilised friction from the wheel-spin balance and the load transfer, normalised
+  brake force, secant slope of the force-slip curve, the slip relative to the wheel's free-rolling
+  slip of free_rolling.py), computed from the same buffer means and the vehicle calibration; the
+  buffer holds each wheel's angular acceleration for them.
 
 The paper's 4-, 5- and 6-input classifiers use the first 4, 5 or 6 of them, exactly as the paper
-defines them; input set 7 (the project's, beyond the paper) uses all nine (:data:`INPUT_SET_FEATURES`).
+defines them; input set 7 (the project's, beyond the paper) uses all ten (:data:`INPUT_SET_FEATURES`).
 
 Choices where the paper is silent or self-contradictory:
 
@@ -61,6 +62,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import free_rolling
 from .calibration import CALIBRATION_NAMES, PAPER_CAR, calibration_problem
 from .inputs import CheckedSample, InputGuard, InputLimits
 from .physics import PHYSICS_FEATURE_NAMES, PHYSICS_FEATURE_UNITS, wheel_friction_features
@@ -69,7 +71,7 @@ from .state import restore, snapshot
 PAPER_FEATURE_NAMES = ("V0", "dVx", "slip", "mass", "P", "dP")
 FEATURE_NAMES = (*PAPER_FEATURE_NAMES, *PHYSICS_FEATURE_NAMES)
 FEATURE_UNITS = ("m/s", "m/s2", "1", "kg", "bar", "bar/s", *PHYSICS_FEATURE_UNITS)
-# Input set -> the number of leading FEATURE_NAMES it uses: the paper's 4, 5, 6; set 7 all nine.
+# Input set -> the number of leading FEATURE_NAMES it uses: the paper's 4, 5, 6; set 7 all ten.
 INPUT_SET_FEATURES = {4: 4, 5: 5, 6: 6, 7: len(FEATURE_NAMES)}
 V_STOP = 0.2 / 3.6  # m/s, eq. 1-4: below 0.2 km/h the features are held
 WINDOW_FRACTION = 0.99  # eq. 1-4: features only below 0.99 V0
@@ -122,7 +124,7 @@ class FeatureParams:
 class FeatureExtractor:
     """Streaming eq. 1-4 for the four wheels at once.
 
-    After each :meth:`update`: ``features`` [4, 9] holds the current (possibly held) features,
+    After each :meth:`update`: ``features`` [4, 10] holds the current (possibly held) features,
     ``updated`` [4] says which wheels' features were refreshed by this call, ``braking`` whether a
     braking is in progress and ``published`` [4] which wheels got features during it.
     ``clean`` [4] counts the newest buffer entries per wheel built from usable samples only.
@@ -147,10 +149,13 @@ class FeatureExtractor:
         "published",
         "updated",
         "any_updated",
+        "slip_offset",
+        "offset_count",
     )
 
     def __init__(self, params: FeatureParams | None = None, physics_features: bool = True) -> None:
-        """``physics_features=False``: columns 6-8 (input set 7's) stay 0, for the paper's sets."""
+        """``physics_features=False``: columns 6-9 (input set 7's) stay 0 and no free-rolling slip
+        is tracked, for the paper's sets."""
         self.params = params or FeatureParams()
         self.physics_features = physics_features
         n = int(self.params.buffer_length)
@@ -171,6 +176,9 @@ class FeatureExtractor:
         self.published = np.zeros(4, dtype=bool)
         self.updated = np.zeros(4, dtype=bool)
         self.any_updated = False
+        self.slip_offset = [0.0] * 4  # free-rolling slip per wheel (free_rolling.py), set 7 only
+        self.offset_count = [0] * 4
+        self.offset_memory = free_rolling.samples(self.params.sample_time)
 
     def get_state(self) -> dict:
         return snapshot(self, self.STATE_FIELDS)
@@ -231,14 +239,29 @@ class FeatureExtractor:
         if k <= self.sample_index:
             return False
         self.sample_index = k
-        self._push(t, vx, omega, pressure, wheel_ok)
+        slip = self._push(t, vx, omega, pressure, wheel_ok)
         self._track_braking(t, vx, pressure)
+        if self.physics_features:
+            self._adapt_radius(vx, slip)
         if self.braking and max(V_STOP, params.estimate_min_speed) < vx < WINDOW_FRACTION * self.v0:
             n = params.buffer_length
             ready = [count >= n for count in self.clean]
             if True in ready:
                 self._refresh(ready, mass)
         return True
+
+    def _adapt_radius(self, vx: float, slip: list[float]) -> None:
+        """Update the free-rolling slips with this sample's ``slip`` [1] if the car rolls free."""
+        total = 0.0  # the buffer's mean dVx, summed in row order as the C twin does
+        for value in self.buffer[:, _DVX].tolist():
+            total += value
+        dvx = total / self.params.buffer_length
+        if free_rolling.free_rolling(self.braking, vx, dvx):
+            n = self.params.buffer_length
+            full = [count >= n for count in self.clean]  # dVx is a mean of real samples only then
+            self.slip_offset, self.offset_count = free_rolling.adapt(
+                self.slip_offset, self.offset_count, slip, full, self.offset_memory
+            )
 
     def _refresh(self, ready: list[bool], mass: float) -> None:
         """New features from the buffer means for the ``ready`` wheels; the others keep theirs.
@@ -251,7 +274,8 @@ class FeatureExtractor:
         dvx, slip, pressure, dp = means[_DVX], means[_SLIP], means[_P], means[_DP]
         physics = None
         if self.physics_features:
-            physics = wheel_friction_features(self.params, mass, dvx, pressure, means[_DOMEGA], slip)
+            adapted = [s - offset for s, offset in zip(slip, self.slip_offset, strict=True)]
+            physics = wheel_friction_features(self.params, mass, dvx, pressure, means[_DOMEGA], adapted)
         rows = self.features.tolist()
         for i, row in enumerate(rows):
             if ready[i]:
@@ -263,7 +287,8 @@ class FeatureExtractor:
         self.any_updated = True
         self.published = self.published | self.updated
 
-    def _push(self, t: float, vx: float, omega, pressure, wheel_ok) -> None:
+    def _push(self, t: float, vx: float, omega, pressure, wheel_ok) -> list[float]:
+        """Buffer one sample; return its slip ratio per wheel [1]."""
         # Plain Python on 13 numbers is faster than numpy calls on 4-element arrays, and conditional
         # expressions than min/max calls (the clip below is min(1, max(-1, slip)) exactly).
         params = self.params
@@ -297,6 +322,7 @@ class FeatureExtractor:
         else:
             self.clean = [0] * 4
         self.prev_t, self.prev_vx, self.prev_p, self.prev_omega, self.prev_ok = t, vx, pressure, omega, ok
+        return slip
 
     def _track_braking(self, t: float, vx: float, pressure) -> None:
         params = self.params
@@ -344,7 +370,7 @@ class FeatureTrace:
     """:func:`compute_features` output for a run of T samples."""
 
     time: np.ndarray  # [T] s
-    features: np.ndarray  # [T, 4, 9] features after each sample (held between refreshes)
+    features: np.ndarray  # [T, 4, 10] features after each sample (held between refreshes)
     updated: np.ndarray  # [T, 4] bool, features refreshed at this sample: the training rows
     braking: np.ndarray  # [T] bool
     fault_code: np.ndarray  # [T] int, see inputs.py

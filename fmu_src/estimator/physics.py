@@ -12,14 +12,16 @@ Per wheel i, from the buffer means of the eq. 1-4 pre-processing (features.py), 
   (L wheelbase, a CG to front axle, h CG height, quasi-static), floored at ``FZ_FLOOR_SHARE`` of the
   car's mean static wheel load so that an implausible calibration cannot divide by zero;
 
-and the three features
+and the four features
 
 - ``mu_used`` [1]    utilised friction ``F_b / Fz``: a lower bound of the road's peak mu, reaching
   it once the wheel saturates (ABS, a locking wheel);
 - ``brake_norm`` [1] normalised brake force ``g_axle P / (r Fz)``: the friction the brake demands;
   ``mu_used - brake_norm`` is the wheel's own acceleration share, large while ABS releases it;
 - ``slip_slope`` [1] the secant slope of the force-slip curve ``mu_used / max(slip, SLOPE_SLIP_FLOOR)``:
-  high in the linear region, falling as the tyre nears its peak.
+  high in the linear region, falling as the tyre nears its peak;
+- ``slip_adapted`` [1] the wheel's mean slip minus its free-rolling slip (free_rolling.py): the slip
+  the tyre's force makes, without the offset of an uncalibrated rolling radius. ``slip_slope`` uses it.
 
 Each is clipped to +/- its ``*_MAX`` so one absurd sample cannot blow up the normalised input.
 These choices are the project's (the paper uses none of them); the C twin (preprocessing.c) does the
@@ -33,8 +35,8 @@ FZ_FLOOR_SHARE = 0.05  # floor of a wheel load, share of m g / 4
 SLOPE_SLIP_FLOOR = 0.02  # 1, slip below which the secant slope uses this slip
 MU_USED_MAX = 3.0  # 1, clip of mu_used and brake_norm
 SLOPE_MAX = 50.0  # 1, clip of slip_slope
-PHYSICS_FEATURE_NAMES = ("mu_used", "brake_norm", "slip_slope")
-PHYSICS_FEATURE_UNITS = ("1", "1", "1")
+PHYSICS_FEATURE_NAMES = ("mu_used", "brake_norm", "slip_slope", "slip_adapted")
+PHYSICS_FEATURE_UNITS = ("1", "1", "1", "1")
 
 
 def _clip(value: float, limit: float) -> float:
@@ -45,11 +47,11 @@ def _clip(value: float, limit: float) -> float:
 
 def wheel_friction_features(
     params, mass: float, ax: float, pressure: list[float], domega: list[float], slip: list[float]
-) -> list[tuple[float, float, float]]:
-    """(mu_used, brake_norm, slip_slope) of the four wheels (fl, fr, rl, rr).
+) -> list[tuple[float, float, float, float]]:
+    """(mu_used, brake_norm, slip_slope, slip_adapted) of the four wheels (fl, fr, rl, rr).
 
     ``params``: an object with the calibration attributes (FeatureParams); mass [kg], ax [m/s2],
-    pressure [bar], domega [rad/s2] and slip [1] are buffer means.
+    pressure [bar], domega [rad/s2] are buffer means, ``slip`` [1] the adapted mean slips.
     """
     length, a, h = params.wheelbase, params.cg_to_front, params.cg_height
     floor = FZ_FLOOR_SHARE * mass * GRAVITY / 4.0
@@ -65,5 +67,5 @@ def wheel_friction_features(
         mu_used = _clip(road_force / load, MU_USED_MAX)
         brake_norm = _clip(brake_force / load, MU_USED_MAX)
         slope = _clip(mu_used / max(slip[i], SLOPE_SLIP_FLOOR), SLOPE_MAX)
-        result.append((mu_used, brake_norm, slope))
+        result.append((mu_used, brake_norm, slope, slip[i]))
     return result
