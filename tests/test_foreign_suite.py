@@ -32,7 +32,7 @@ def test_dev_and_test_share_no_vehicle_and_each_drives_every_family():
 def test_its_tyre_law_and_vehicles_never_appear_in_training():
     suite = foreign_suite()
     assert 2 in set(suite.tyre_model.values())
-    assert {v.parameters["tyre_model"] for v in load_fleet().members} <= {0, 1}
+    assert 2 not in {v.parameters["tyre_model"] for v in load_fleet().members}
     grid = load_grid()
     assert all(s.parameters.get("tyre_model", 0) != 2 for s in grid.scenarios.values())
     assert not set(suite.vehicle.values()) & {v.name for v in grid.vehicles.values()}

@@ -43,8 +43,8 @@ def test_fleet_vehicles_span_the_ranges_and_their_brakes_are_consistent(fleet):
         assert 60 <= p_1g <= 150
         assert vehicle.deceleration_per_bar() * p_1g == pytest.approx(GRAVITY)
         assert 0 < p["cg_to_front"] < p["wheelbase"]
-        assert p["tyre_model"] in (0, 1)  # tyre_model 2 is the foreign suite's
-    assert {v.parameters["tyre_model"] for v in fleet.members} == {0, 1}
+        assert p["tyre_model"] in (0, 1, 3)  # tyre_model 2 is the foreign suite's
+    assert {v.parameters["tyre_model"] for v in fleet.members} == {0, 1, 3}
 
 
 def test_the_fleet_is_seeded_and_the_paper_car_stays_the_reference(fleet):
