@@ -22,7 +22,7 @@ from roadmu.scoring import WHEELS, RunScore
 from roadmu.variants import VariantKey, default_input_set, label, title
 
 # roadmu's acceptance targets for the 6-input classifier (stated in the report's Targets table,
-# each beside the paper's own figure).
+# each beside the paper's own figure); the report judges the FMU's default input set on them too.
 TARGET_INPUT_SET = 6
 TARGET_NORMAL_OUTLIERS = 0.10  # share, on every normal-braking run
 TARGET_EXTREME_OUTLIERS = 0.15  # share, on every abs / jump / split run
@@ -178,9 +178,15 @@ def correlation_rows(evaluation: Evaluation, pool: str, paper: PaperResults) -> 
     return rows
 
 
-def target_checks(evaluation: Evaluation, paper: PaperResults) -> list[Check]:
-    """The acceptance targets for the 6-input classifier, each judged on the figures of the tables."""
-    n = TARGET_INPUT_SET
+def target_sets(evaluation: Evaluation) -> list[int]:
+    """The input sets the targets are judged for: the paper's 6-input classifier and the FMU's default."""
+    wanted = dict.fromkeys((TARGET_INPUT_SET, default_input_set()))
+    return [n for n in wanted if n in evaluation.input_sets]
+
+
+def target_checks(evaluation: Evaluation, paper: PaperResults, n: int = TARGET_INPUT_SET) -> list[Check]:
+    """The acceptance targets for input set ``n`` (the 6-input classifier's by default), each judged
+    on the figures of the tables."""
     if n not in evaluation.input_sets:
         return []
     checks = [*_outlier_checks(evaluation, n), *_correlation_checks(evaluation, n)]
@@ -327,7 +333,8 @@ def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportCo
     if context.wall_time is not None:
         out += ["", f"Wall time of this evaluation: {context.wall_time:.1f} s."]
 
-    out += _targets_section(target_checks(evaluation, paper))
+    for n in target_sets(evaluation):
+        out += _targets_section(target_checks(evaluation, paper, n), n)
     if len(evaluation.estimators) > 1:
         out += [
             "",
@@ -359,7 +366,7 @@ def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportCo
     return "\n".join(out).rstrip() + "\n"
 
 
-def _targets_section(checks: list[Check]) -> list[str]:
+def _targets_section(checks: list[Check], n: int) -> list[str]:
     """The report's Targets section: how many are met, then each target with ours and the paper's figure."""
     if not checks:
         return []
@@ -373,7 +380,9 @@ def _targets_section(checks: list[Check]) -> list[str]:
     ]
     return [
         "",
-        f"## Targets ({TARGET_INPUT_SET}-input classifier)",
+        f"## Targets ({n}-input classifier"
+        + (", the paper's" if n == TARGET_INPUT_SET else ", the FMU's default")
+        + ")",
         "",
         summary,
         "",

@@ -43,7 +43,8 @@ def test_evaluate_writes_tables_figures_and_report(fmu_dir, tmp_path):
         assert [row["run"] for row in rows] == list(SUBSET)
     assert "## Every estimator side by side" in report
     assert "| asphalt_50 | 7 |" in report and "32 (left) / 25 (right)" in report  # the paper beside ours
-    assert "## Targets (6-input classifier)" in report
+    assert "## Targets (6-input classifier, the paper's)" in report
+    assert "## Targets (7-input classifier, the FMU's default)" in report
     scores = json.loads((out / "scores.json").read_text())
     assert set(scores["runs"]) == set(SUBSET)
     assert set(scores["pooled_correlation"]) == {

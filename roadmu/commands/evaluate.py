@@ -39,7 +39,7 @@ from roadmu.estimator.network import WEIGHTS_DIR
 from roadmu.evaluation import Evaluation, evaluate_records
 from roadmu.paper_results import load_paper_results
 from roadmu.plots import EstimateSet, save_run_plot
-from roadmu.report import ReportContext, outlier_rows, target_checks, write_report
+from roadmu.report import ReportContext, outlier_rows, target_checks, target_sets, write_report
 from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
 from roadmu.scenarios.catalogue import vehicle_default
 from roadmu.scenarios.foreign import foreign_suite
@@ -51,7 +51,7 @@ INPUT_SET_LABELS = {
     4: r"4-input ($V_0, dV_x, \sigma_i, m_v$)",
     5: r"5-input ($V_0, dV_x, \sigma_i, m_v, P_i$)",
     6: r"6-input ($V_0, dV_x, \sigma_i, m_v, P_i, dP_i$)",
-    7: r"7-input set (the 6 + $\mu_{used}$, $F_b/F_z$, force-slip slope)",
+    7: r"7-input set (the 6 + $\mu_{used}$, $F_b/F_z$, force-slip slope, adapted slip)",
     MODEL_BASED: "model-based reference (wheel-spin balance, Burckhardt fit)",
 }
 
@@ -326,5 +326,7 @@ def print_scores(evaluation: Evaluation) -> None:
                 f"  {row['run']:15s} {row['all wheels']:>30s}  paper {row['paper']:>22s}  MAE {row['MAE']}"
                 f"  time to band (stays / first) {row['time to band: stays / first']}"
             )
-    for check in target_checks(evaluation, paper):
-        print(f"{'met   ' if check.met else 'MISSED'} {check.target}: {check.measured}")
+    for n in target_sets(evaluation):
+        print(f"targets, {label(n)}:")
+        for check in target_checks(evaluation, paper, n):
+            print(f"  {'met   ' if check.met else 'MISSED'} {check.target}: {check.measured}")
