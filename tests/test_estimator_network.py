@@ -34,10 +34,25 @@ def reference_mlp(arrays, x, wheel=None):
     return float((pick(arrays["W4"]) @ h + pick(arrays["b4"]))[0])
 
 
+# A braking wheel's features, by name (units of roadmu.estimator.features).
+TYPICAL_FEATURES = {
+    "V0": 20.0,
+    "dVx": -6.0,
+    "slip": 0.05,
+    "mass": 2150.0,
+    "P": 60.0,
+    "dP": 300.0,
+    "mu_used": 0.6,
+    "brake_norm": 0.6,
+    "slip_slope": 12.0,
+    "slip_adapted": 0.04,
+}
+
+
 def features_for(input_set: int, seed: int = 1) -> np.ndarray:
     rng = np.random.default_rng(seed)
     n = INPUT_SET_FEATURES[input_set]
-    base = np.array([20.0, -6.0, 0.05, 2150.0, 60.0, 300.0, 0.6, 0.6, 12.0])[:n]
+    base = np.array([TYPICAL_FEATURES[name] for name in FEATURE_NAMES[:n]])
     return base * (1 + 0.2 * rng.normal(size=(4, n)))
 
 
@@ -118,7 +133,7 @@ def test_the_shipped_weights_are_the_trained_ones_of_the_model_card():
         # The training domain is in the file and in the card, and the card states the network's cost.
         domain = Domain.load(WEIGHTS_DIR / name, n)
         assert [entry["training_domain"][f]["min"] for f in FEATURE_NAMES[:n]] == list(domain.feature_min)
-        assert entry["multiply_accumulates_per_wheel"] == {4: 403, 5: 416, 6: 429, 7: 468}[entry["input_set"]]
+        assert entry["multiply_accumulates_per_wheel"] == {4: 403, 5: 416, 6: 429, 7: 481}[entry["input_set"]]
         assert entry["trained_on"].startswith(
             "every run" if entry["input_set"] == 7 else "the grid's reference"
         )

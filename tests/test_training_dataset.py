@@ -52,7 +52,7 @@ def test_every_run_and_surface_contributes_rows(small):
     assert set(np.unique(dataset.run)) == set(range(24))
     assert {round(float(mu), 2) for mu in np.unique(dataset.mu)} == {0.1, 0.35, 0.9}
     assert 0 < dataset.validation.sum() < 24
-    assert dataset.features.shape[1] == 9  # the paper's six plus set 7's three
+    assert dataset.features.shape[1] == 10  # the paper's six plus set 7's four
 
 
 def test_the_cache_is_used_and_keyed_by_grid_fmu_and_feature_code(small, vehicle_fmu, tmp_path, monkeypatch):
@@ -79,9 +79,12 @@ def test_the_key_covers_every_module_the_feature_code_imports():
         tree = ast.parse((datasets.ESTIMATOR_SOURCE_DIR / name).read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and node.level == 1:
-                assert f"{node.module}.py" in covered, (
-                    f"{name} imports .{node.module}, missing from FEATURE_MODULES"
-                )
+                # `from .x import y` names module x; `from . import x` names the modules in names
+                modules = [node.module] if node.module else [alias.name for alias in node.names]
+                for module in modules:
+                    assert f"{module}.py" in covered, (
+                        f"{name} imports .{module}, missing from FEATURE_MODULES"
+                    )
 
 
 def test_a_corrupted_cache_file_is_detected_and_rebuilt(small, vehicle_fmu, tmp_path, caplog):

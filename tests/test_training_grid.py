@@ -17,7 +17,7 @@ def test_the_shipped_grid_spans_surfaces_speeds_profiles_and_the_fleets_masses()
     assert {s.speed_kmh for s in scenarios} >= {20.0, 120.0}
     masses = {s.parameters["vehicle_mass"] for s in scenarios}
     assert min(masses) < 1000 and max(masses) > 3000  # the fleet's 900-3500 kg
-    assert {s.parameters.get("tyre_model", 0) for s in scenarios} == {0, 1}
+    assert {s.parameters.get("tyre_model", 0) for s in scenarios} == {0, 1, 3}  # 2 is the foreign suite's
     assert {s.kind for s in scenarios} == {"normal", "abs", "cycles", "jump", "split"}
     assert {s.parameters["abs_enabled"] for s in scenarios} == {True, False}
     assert all(s.parameters["noise_vx"] > 0 for s in scenarios)

@@ -96,7 +96,7 @@ def test_parallel_training_gives_the_one_process_weights(small):
     quick = TrainConfig.load(epochs=2, batch_size=1024, input_sets=[4, 7])
     parallel = list(train_networks(dataset, quick, jobs=2, progress=False))
     assert [network.input_set for network in parallel] == [4, 7]
-    assert parallel[1].arrays["W1"].shape[-1] == 9  # set 7: the paper's six plus three physics features
+    assert parallel[1].arrays["W1"].shape[-1] == 10  # set 7: the paper's six plus four physics features
     for network in parallel:
         alone = train_network(dataset, network.input_set, quick, progress=False)
         for name in ("W1", "b1", "W4", "b4", "domain_min", "domain_max"):

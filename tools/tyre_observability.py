@@ -25,7 +25,12 @@ from roadmu.paths import VEHICLE_FMU
 from roadmu.scenarios.foreign import foreign_suite
 from roadmu.training.dataset import run_rows
 
-TYRE_LAWS = {0: "Magic Formula, mu-interpolated", 1: "Magic Formula, peak-scaled", 2: "Burckhardt"}
+TYRE_LAWS = {
+    0: "Magic Formula, mu-interpolated",
+    1: "Magic Formula, peak-scaled",
+    2: "Burckhardt",
+    3: "brush",
+}
 
 
 def band_medians(

@@ -113,8 +113,9 @@ def export(
         "summary": (
             "Trained by `roadmu train` on the `roadmu dataset` grid (a reference car and a fleet of "
             "vehicles): the paper's eq. 5 networks (4-, 5- and 6-input, on the reference car) and the "
-            "physics-informed input set 7 (the six plus utilised friction, normalised brake force and "
-            "force-slip slope from the vehicle calibration, on the whole fleet), fitted in torch on "
+            "physics-informed input set 7 (the six plus utilised friction, normalised brake force, "
+            "force-slip slope and the slip relative to the free-rolling slip, from the vehicle "
+            "calibration, on the whole fleet), fitted in torch on "
             "features from the estimator's own feature code."
         ),
         "network": f"eq. 5: 3 hidden layers of {HIDDEN} tanh neurons + 1 linear output (40 neurons)",

@@ -33,7 +33,7 @@ from roadmu.variants import default_input_set
 
 LOOP_FMUS = ("EmptyPython", "FrictionEstimator", "EmptyC", "FrictionEstimatorNative")
 # The Python FMU once more at each of these input sets that is not its default and whose weights ship
-# (6: the paper's best classifier; 7: nine inputs with the physics features)
+# (6: the paper's best classifier; 7: ten inputs with the physics features)
 PYTHON_EXTRA_SETS = (6, 7)
 MEMORY_FMUS = ("EmptyC", "FrictionEstimatorNative")
 # EmptyC beside the estimators: what any second FMU costs the master per step
