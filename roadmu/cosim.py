@@ -45,6 +45,8 @@ from fmpy.fmi2 import (
     fmi2ValueReference,
 )
 
+from roadmu import cosim_stepper
+from roadmu.cosim_stepper import CStepper, StepCall
 from roadmu.fmi import fmi_logging, pythonfmu_exit
 from roadmu.fmi.fmi_logging import FmuMessage, status_name
 from roadmu.fmi.fmpy_raw import raw_functions, unconverted
@@ -323,6 +325,32 @@ class _Slave:
         arguments = (ctypes.c_void_p(self.fmu.component), group.vr, ctypes.c_size_t(group.size), values)
         return unconverted(self.raw[function]), arguments
 
+    def c_step_calls(self, offset: int) -> tuple[list[StepCall], StepCall, list[StepCall]] | None:
+        """This instance's per-step calls for the C step loop (roadmu.cosim_stepper): (sets, its
+        fmi2DoStep, gets writing the outputs to the bus from ``offset`` on), in the Python loop's
+        order; None where the Python loop must make them: an input hook (Python code on the way),
+        or a subclass with its own step_calls (roadmu.signal_adapter's unit conversions)."""
+        if self.input_hook is not None or type(self).step_calls is not _Slave.step_calls:
+            return None
+        component, check = self.fmu.component, self.check
+        sets = []
+        for t, (group, source) in self.in_groups.items():
+            setter = _TYPES[t][2]
+            sets.append(
+                StepCall("set", t, self.raw[setter], setter, component, check, group.vr, group.buffer, source)
+            )
+        do_step = StepCall("step", None, self.raw["fmi2DoStep"], "fmi2DoStep", component, check)
+        gets = []
+        for t, group in self.out_groups.items():
+            getter, values = _TYPES[t][1], None if t == "Real" else group.buffer
+            gets.append(
+                StepCall(
+                    "get", t, self.raw[getter], getter, component, check, group.vr, values, target=offset
+                )
+            )
+            offset += group.size
+        return sets, do_step, gets
+
     def _gather(
         self, bus: np.ndarray, kind: str, group: _Group, source: np.ndarray
     ) -> Callable[[float], None]:
@@ -360,17 +388,27 @@ class CoSimulation:
     """A chain of FMUs connected by name, run at a fixed communication step.
 
     ``fmus``: FMU paths or Components, upstream first. ``step``: communication step [s].
-    ``decimation``: record every n-th communication point (0, n, 2n, ... steps).
+    ``decimation``: record every n-th communication point (0, n, 2n, ... steps). ``c_stepper``:
+    step in C where possible (roadmu.cosim_stepper; same results), False for the Python loop.
+    ``stepped_in`` says which loop ran the last run's steps ("C" or "Python").
     Use as a context manager, or call ``close()``.
     """
 
-    def __init__(self, fmus: Sequence[str | Path | Component], step: float = 1e-3, decimation: int = 1):
+    def __init__(
+        self,
+        fmus: Sequence[str | Path | Component],
+        step: float = 1e-3,
+        decimation: int = 1,
+        c_stepper: bool = True,
+    ):
         if step <= 0:
             raise ValueError(f"communication step must be positive, got {step}")
         if decimation < 1:
             raise ValueError(f"decimation must be a positive integer, got {decimation}")
         self.step = float(step)
         self.decimation = int(decimation)
+        self.c_stepper = bool(c_stepper)
+        self.stepped_in: str | None = None
         # The FMUs' recent messages, quoted when a call fails (see roadmu.fmi.fmi_logging).
         self.messages: deque[FmuMessage] = deque(maxlen=1000)
         fmi_logging.add_listener(self.messages)
@@ -522,6 +560,27 @@ class CoSimulation:
         ]
         return sets, steppers, gets
 
+    def _c_step_loop(
+        self,
+        bus: np.ndarray,
+        offsets: list[int],
+        times: np.ndarray,
+        ext: np.ndarray | None,
+        record: np.ndarray,
+    ) -> CStepper | None:
+        """The C loop for this run's steps (roadmu.cosim_stepper); None if it is off, did not build,
+        or an instance needs the Python loop (_Slave.c_step_calls)."""
+        steps = cosim_stepper.library() if self.c_stepper else None
+        if steps is None:
+            return None
+        calls = [slave.c_step_calls(offset) for slave, offset in zip(self.slaves, offsets, strict=True)]
+        if any(c is None for c in calls):
+            return None
+        sets = [call for slave_sets, _, _ in calls for call in slave_sets]
+        gets = [call for _, _, slave_gets in calls for call in slave_gets]
+        ordered = [*sets, *(do_step for _, do_step, _ in calls), *gets]
+        return CStepper(steps, ordered, bus, times, self.step, ext, record, self.decimation)
+
     def _step_loop(
         self,
         bus: np.ndarray,
@@ -537,6 +596,11 @@ class CoSimulation:
         estimator, callgrind): the calls are bound once, with their arguments in their C types, by
         _Slave.step_calls, and called without ctypes' argument conversion (fmpy_raw.unconverted).
         """
+        stepper = self._c_step_loop(bus, offsets, times, ext, record)
+        self.stepped_in = "Python" if stepper is None else "C"
+        if stepper is not None:
+            stepper.run()
+            return
         h, decimation = self.step, self.decimation
         sets, steppers, gets = self._bound_calls(bus, offsets)
         step_size = ctypes.c_double(h)
