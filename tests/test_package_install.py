@@ -141,6 +141,7 @@ def test_wheel_is_pure_and_holds_the_fmu_sources(installed):
         "roadmu/scenarios/catalogue.toml",
         "roadmu/training/grid.toml",
         "roadmu/fmi/c_runtime/fmi2_cosim.c",
+        "roadmu/cosim_stepper.c",
         "roadmu/examples/signal_map.toml",
     ):
         assert path in names, path
@@ -176,6 +177,8 @@ def test_simulate_and_replay_build_their_fmus_on_first_use(installed):
     assert (
         "building VehicleDynamics.fmu" in result.stderr and "building FrictionEstimator.fmu" in result.stderr
     )
+    # The co-simulation's C step loop was compiled on first use into the user cache folder.
+    assert list((installed["root"] / "cache" / "cosim_stepper").glob("cosim_stepper-*.so"))
     trace = installed["cwd"] / "out" / "asphalt_50.csv"
     assert (installed["cwd"] / "out" / "asphalt_50.png").exists()
     replayed = _run(installed, "replay", str(trace), "--out", "estimates.csv")
