@@ -118,7 +118,13 @@ def test_bench_runs_on_a_short_trace_and_prints_its_rows(fmu_dir):
         "5000",
     )
     assert result.returncode == 0, result.stdout + result.stderr
-    for row in ("EmptyPython", "FrictionEstimator", "EmptyC", "FrictionEstimatorNative"):
+    for row in (
+        "EmptyPython",
+        "FrictionEstimator",
+        "EmptyC",
+        "FrictionEstimatorNative",
+        "VehicleDynamics + FrictionEstimatorNative: Python / C step loop",
+    ):
         assert row in result.stdout, result.stdout
 
 

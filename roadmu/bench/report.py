@@ -9,7 +9,8 @@ Measured, side by side:
    scalar libm-tanh network it replaced;
 3. the closed co-simulation of the vehicle alone, with EmptyC and with each estimator
    (closed_loop.py, interleaved scenario by scenario) over the catalogue: wall seconds per
-   simulated second;
+   simulated second; the vehicle alone and with the native estimator also in CoSimulation's Python
+   step loop beside its C one (roadmu.cosim_stepper);
 4. the resident set growth of EmptyC and the native FMU over 1000 instantiate/free cycles and over
    1 M steps of one instance (memory.py), and the native step's stack depth and heap calls.
 
@@ -38,6 +39,9 @@ PYTHON_EXTRA_SETS = (6, 7)
 MEMORY_FMUS = ("EmptyC", "FrictionEstimatorNative")
 # EmptyC beside the estimators: what any second FMU costs the master per step
 CLOSED_LOOP_FMUS = ("EmptyC", "FrictionEstimator", "FrictionEstimatorNative")
+# These closed loops once more in CoSimulation's Python step loop, beside its C one (roadmu.cosim_stepper)
+PYTHON_LOOP_SUFFIX = ", Python loop"
+PYTHON_LOOP_CONFIGURATIONS = ("vehicle alone", "FrictionEstimatorNative")
 # The project's speed and memory targets
 TARGET_NATIVE_OVER_EMPTY_C = 1.2
 TARGET_PYTHON_OVER_EMPTY_PYTHON = 1.3
@@ -79,11 +83,21 @@ class BenchResult:
             "network: float64 / float32 build": bare.ns_per_network / self.bare["float32"].ns_per_network,
             "bare step: float64 / float32 build": bare.ns_per_step / self.bare["float32"].ns_per_step,
         }
-        if self.wall_per_sim:
-            for name, wall in self.wall_per_sim.items():
-                label = "VehicleDynamics alone" if name == "vehicle alone" else f"VehicleDynamics + {name}"
-                ratios[f"real-time factor, {label}"] = 1.0 / wall
+        for name, wall in self.wall_per_sim.items():
+            ratios[f"real-time factor, {closed_loop_label(name)}"] = 1.0 / wall
+        for name in PYTHON_LOOP_CONFIGURATIONS:
+            python = self.wall_per_sim.get(name + PYTHON_LOOP_SUFFIX)
+            if python is not None:
+                label = f"{closed_loop_label(name)}: Python / C step loop"
+                ratios[label] = python / self.wall_per_sim[name]
         return ratios
+
+
+def closed_loop_label(name: str) -> str:
+    """The closed loop's row label: "VehicleDynamics alone" or "VehicleDynamics + <FMU>", and how it steps."""
+    if name.startswith("vehicle alone"):
+        return "VehicleDynamics alone" + name.removeprefix("vehicle alone")
+    return f"VehicleDynamics + {name}"
 
 
 def run(
@@ -112,7 +126,11 @@ def run(
     catalogue = load_catalogue()
     chosen = [catalogue[name] for name in (scenarios or list(catalogue))]
     configurations = {"vehicle alone": None, **{name: fmu_dir / f"{name}.fmu" for name in CLOSED_LOOP_FMUS}}
-    walls = closed_loop.wall_per_simulated_second(vehicle, configurations, chosen, step)
+    python_loop = [name + PYTHON_LOOP_SUFFIX for name in PYTHON_LOOP_CONFIGURATIONS]
+    configurations.update(
+        zip(python_loop, (configurations[n] for n in PYTHON_LOOP_CONFIGURATIONS), strict=True)
+    )
+    walls = closed_loop.wall_per_simulated_second(vehicle, configurations, chosen, step, python_loop)
     return BenchResult(
         len(trace), step, loop, bare, network_macs(), stack, growth, walls, sum(s.duration for s in chosen)
     )
@@ -147,6 +165,9 @@ def network_macs(input_set: int | None = None) -> int:
             weights[name].shape[-1] * weights[name].shape[-2] for name in ("W1", "W2", "W3", "W4")
         )
     return 4 * per_wheel
+
+
+_RATIO_WIDTH = 72  # the longest ratio label: the native closed loop's real-time factor in the Python loop
 
 
 def _row(label: str, value: str) -> str:
@@ -195,8 +216,7 @@ def _closed_loop_rows(result: BenchResult) -> list[str]:
         f"{f'closed co-simulation, {result.simulated:g} s simulated, interleaved':<64}{'wall s / sim s':>14}"
     ]
     for name, wall in result.wall_per_sim.items():
-        label = "VehicleDynamics alone" if name == "vehicle alone" else f"VehicleDynamics + {name}"
-        lines.append(_row(label, f"{wall:.4f}"))
+        lines.append(_row(closed_loop_label(name), f"{wall:.4f}"))
     return lines
 
 
@@ -212,16 +232,16 @@ def _ratio_rows(result: BenchResult) -> list[str]:
     }
     lines = ["ratios"]
     for name, value in result.ratios().items():
-        lines.append(f"  {name:<62}{value:>8.2f}  {targets.get(name, '')}")
+        lines.append(f"  {name:<{_RATIO_WIDTH}}{value:>8.2f}  {targets.get(name, '')}")
     bare_us = result.bare["float64"].ns_per_step / 1e3
-    lines.append(f"  {'bare step [us]':<62}{bare_us:>8.3f}  (target < {TARGET_BARE_STEP_US:g})")
+    lines.append(f"  {'bare step [us]':<{_RATIO_WIDTH}}{bare_us:>8.3f}  (target < {TARGET_BARE_STEP_US:g})")
     network_us = result.bare["float64"].ns_per_network / 1e3
     lines.append(
-        f"  {'bare network, four wheels [us]':<62}{network_us:>8.3f}  (target <= {TARGET_NETWORK_US:g})"
+        f"  {'bare network, four wheels [us]':<{_RATIO_WIDTH}}{network_us:>8.3f}  (target <= {TARGET_NETWORK_US:g})"
     )
     worst = max(growth.cycles_growth_kb for growth in result.memory.values())
     lines.append(
-        f"  {'RSS growth over the instantiate/free cycles [kB]':<62}{worst:>8d}  (target <= {TARGET_CYCLES_KB})"
+        f"  {'RSS growth over the instantiate/free cycles [kB]':<{_RATIO_WIDTH}}{worst:>8d}  (target <= {TARGET_CYCLES_KB})"
     )
     return lines
 
