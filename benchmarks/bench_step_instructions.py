@@ -8,13 +8,15 @@ measurement runs in a fresh interpreter under ``valgrind --tool=callgrind``, onc
 - fmpy loop: each FMU gets the five FMI calls per step of ``roadmu bench``'s loop
   (roadmu/bench/fmu_loop.py) over the benchmark trace, the FMUs of its table (roadmu.bench.report.loop_fmus:
   the Python FMU also at input set 6 or 7, whichever is not its default);
-- closed loop (``--closed-loop``): roadmu/cosim.py's CoSimulation of asphalt_80 at 1 ms, the
-  vehicle alone, with EmptyC and with FrictionEstimatorNative (N steps = N ms simulated).
+- closed loop (``--closed-loop``): roadmu/cosim.py's CoSimulation of asphalt_80 at 1 ms (each run
+  made CLOSED_RUNS times in the process, so the difference is CLOSED_RUNS * N steps), the vehicle alone, with EmptyC and with FrictionEstimatorNative (N steps = N ms simulated), in the
+  C step loop (roadmu.cosim_stepper), and the vehicle alone and with the native estimator in the
+  Python loop.
 
     python benchmarks/bench_step_instructions.py [--steps N] [--closed-loop] [--fmu-dir build/fmus]
 
 Each callgrind run takes about a minute (valgrind runs Python some 50x slower), so the default
-(N = 2000, loop only) takes about 10 minutes, ``--closed-loop`` adds six runs. Instructions are not
+(N = 2000, loop only) takes about 10 minutes, ``--closed-loop`` adds ten runs. Instructions are not
 time (a cache miss or a division costs more than an add, and the estimator's grid steps run on cold
 caches between the FMI calls), but they are the load-free check of the ratios `roadmu bench` times.
 """
@@ -36,10 +38,13 @@ from roadmu.bench.trace import catalogue_trace
 
 REPO = Path(__file__).resolve().parents[1]
 PAIRS = (("FrictionEstimator", "EmptyPython"), ("FrictionEstimatorNative", "EmptyC"))
+# label -> (step loop, downstream FMUs); "C" is CoSimulation's default (roadmu.cosim_stepper)
 CLOSED_LOOPS = {
-    "VehicleDynamics alone": (),
-    "+ EmptyC": ("EmptyC",),
-    "+ FrictionEstimatorNative": ("FrictionEstimatorNative",),
+    "VehicleDynamics alone": ("C", ()),
+    "+ EmptyC": ("C", ("EmptyC",)),
+    "+ FrictionEstimatorNative": ("C", ("FrictionEstimatorNative",)),
+    "VehicleDynamics alone, Python loop": ("Python", ()),
+    "+ FrictionEstimatorNative, Python loop": ("Python", ("FrictionEstimatorNative",)),
 }
 
 _LOOP_DRIVER = textwrap.dedent(
@@ -58,6 +63,9 @@ _LOOP_DRIVER = textwrap.dedent(
     """
 )
 
+# Runs of each closed loop in one process: the C loop's steps are so cheap that the start-up's jitter
+# between processes (some 3 M instructions) would swamp N = 2000 of them; 5 runs make it 0.3 k a step.
+CLOSED_RUNS = 5
 _CLOSED_DRIVER = textwrap.dedent(
     """
     import os, sys
@@ -65,9 +73,10 @@ _CLOSED_DRIVER = textwrap.dedent(
     from roadmu.cosim import Component, CoSimulation
     from roadmu.scenarios import load_catalogue
     scenario = load_catalogue()["asphalt_80"]
-    fmus = [Component(Path(sys.argv[1]), name="VehicleDynamics")] + [Component(Path(p)) for p in sys.argv[3:]]
-    with CoSimulation(fmus, step=1e-3) as cosim:
-        cosim.run(int(sys.argv[2]) * 1e-3, scenario.signals, {"VehicleDynamics": scenario.parameters})
+    fmus = [Component(Path(sys.argv[1]), name="VehicleDynamics")] + [Component(Path(p)) for p in sys.argv[5:]]
+    with CoSimulation(fmus, step=1e-3, c_stepper=sys.argv[4] == "C") as cosim:
+        for _ in range(int(sys.argv[3])):
+            cosim.run(int(sys.argv[2]) * 1e-3, scenario.signals, {"VehicleDynamics": scenario.parameters})
     sys.stdout.flush()
     os._exit(0)
     """
@@ -108,11 +117,10 @@ def loop_rows(fmu_dir: Path, steps: int, work: Path) -> dict[str, float]:
 
 def closed_rows(fmu_dir: Path, steps: int, work: Path) -> dict[str, float]:
     counts = {}
-    for label, downstream in CLOSED_LOOPS.items():
+    for label, (loop, downstream) in CLOSED_LOOPS.items():
         fmus = [str(fmu_dir / f"{name}.fmu") for name in downstream]
-        counts[label] = per_step(
-            _CLOSED_DRIVER, [str(fmu_dir / "VehicleDynamics.fmu"), "{steps}", *fmus], steps, work
-        )
+        arguments = [str(fmu_dir / "VehicleDynamics.fmu"), "{steps}", str(CLOSED_RUNS), loop, *fmus]
+        counts[label] = per_step(_CLOSED_DRIVER, arguments, steps, work) / CLOSED_RUNS
         print(f"  closed loop: {label:<42}{counts[label]:>10.0f}", flush=True)
     return counts
 
@@ -135,10 +143,15 @@ def main() -> int:
     others = tuple((name, "EmptyPython") for name in loop if name.startswith("FrictionEstimator, input set"))
     for estimator, empty in (*PAIRS, *others):
         print(f"  {estimator} / {empty}: {loop[estimator] / loop[empty]:.3f}")
-    alone = closed.get("VehicleDynamics alone")
     for label, count in closed.items():
-        if label != "VehicleDynamics alone":
-            print(f"  closed loop, VehicleDynamics {label} / alone: {count / alone:.3f}")
+        loop = "VehicleDynamics alone" + (", Python loop" if label.endswith("Python loop") else "")
+        if label != loop:
+            print(f"  closed loop, VehicleDynamics {label} / {loop}: {count / closed[loop]:.3f}")
+    for c_loop in ("VehicleDynamics alone", "+ FrictionEstimatorNative"):
+        if c_loop in closed:
+            print(
+                f"  closed loop, {c_loop}: Python / C loop: {closed[c_loop + ', Python loop'] / closed[c_loop]:.3f}"
+            )
     return 0
 
 

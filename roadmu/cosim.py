@@ -18,6 +18,9 @@ FMU, in FMU order; an output whose name is already taken is prefixed ``<instance
 
 Made for many runs: a ``CoSimulation`` extracts and loads each FMU once, resolves value references
 once, and per run only instantiates, initialises and steps, with ctypes buffers reused across steps.
+The steps run in C (roadmu.cosim_stepper: the same FMI calls in the same order, bit-identical
+results), about 3x faster than the Python loop, which stays the fallback (no C compiler, an input
+hook, a signal-mapped FMU) and the reference the C loop is tested against.
 Every FMI status is checked: a warning is logged, an error raises ``FmiError`` quoting the FMU's log.
 pythonfmu FMUs run inside this interpreter and share its sys.modules (see docs/toolchain.md): run a
 co-simulation that holds one in a fresh process.
@@ -589,12 +592,16 @@ class CoSimulation:
         ext: np.ndarray | None,
         record: np.ndarray,
     ) -> None:
-        """Steps 0 .. len(times) - 2 of the Jacobi scheme, recording every ``decimation``-th bus.
+        """Steps 0 .. len(times) - 2 of the Jacobi scheme, recording every ``decimation``-th bus: in
+        C where it can (_c_step_loop), else here in Python.
 
-        The hot loop of every simulation (most of what a step of vehicle plus native estimator costs
-        is this loop, not the FMUs: 45.1 k instructions the vehicle alone, 72.0 k with the native
-        estimator, callgrind): the calls are bound once, with their arguments in their C types, by
-        _Slave.step_calls, and called without ctypes' argument conversion (fmpy_raw.unconverted).
+        The hot loop of every simulation. In Python most of what a step of vehicle plus native
+        estimator costs is this loop, not the FMUs: callgrind
+        (``python benchmarks/bench_step_instructions.py --closed-loop``, asphalt_80) counts
+        43.6 k instructions a step the vehicle alone and 71.5 k with the native estimator, of which
+        the two FMUs' own code is about 19 k; in the C loop 14.7 k and 18.9 k. Here the calls are bound once,
+        with their arguments in their C types, by _Slave.step_calls, and called without ctypes'
+        argument conversion (fmpy_raw.unconverted); the C loop makes the same calls.
         """
         stepper = self._c_step_loop(bus, offsets, times, ext, record)
         self.stepped_in = "Python" if stepper is None else "C"

@@ -2,9 +2,12 @@
 steps of every FMU, where the Python loop of roadmu.cosim pays the interpreter and ctypes for each
 of some five FMI calls per FMU and step.
 
-Why C: of the 72.0 k instructions a 1 ms step of the vehicle plus the native estimator cost in the
-Python loop (callgrind), the two FMUs' own code was about 19 k; the rest was the loop itself
-(CPython's eval loop, ctypes' argument objects, libffi, numpy's copies into the bus). The C loop makes
+Why C: a callgrind profile of the Python loop (vehicle plus native estimator, asphalt_80 from 3 to
+9 s, the difference of two run lengths, per 1 ms step, some 70 k instructions) puts the FMUs' own code
+at about 19 k (VehicleDynamics 14.2 k, libm 3.1 k, FrictionEstimatorNative 0.9 k) and the loop
+itself at the rest: CPython 17.9 k, libffi 12.1 k, ctypes 9.6 k (argument objects), numpy 8.4 k (the
+copies into the bus and the record). In C the whole step costs 18.9 k against 71.5 k
+(``python benchmarks/bench_step_instructions.py --closed-loop``). The C loop makes
 the same FMI calls in the same order with the same values (doubles copied, Integer/Boolean values
 converted as numpy converts them), so a run's outputs are bit-identical to the Python loop's
 (tests/test_cosim_c_stepper.py, every output at every step).
