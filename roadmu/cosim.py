@@ -598,8 +598,8 @@ class CoSimulation:
         The hot loop of every simulation. In Python most of what a step of vehicle plus native
         estimator costs is this loop, not the FMUs: callgrind
         (``python benchmarks/bench_step_instructions.py --closed-loop``, asphalt_80) counts
-        43.6 k instructions a step the vehicle alone and 71.5 k with the native estimator, of which
-        the two FMUs' own code is about 19 k; in the C loop 14.7 k and 18.9 k. Here the calls are bound once,
+        44.2 k instructions a step the vehicle alone and 71.1 k with the native estimator, of which
+        the two FMUs' own code is about 19 k; in the C loop 14.9 k and 18.3 k. Here the calls are bound once,
         with their arguments in their C types, by _Slave.step_calls, and called without ctypes'
         argument conversion (fmpy_raw.unconverted); the C loop makes the same calls.
         """

@@ -6,7 +6,7 @@ Why C: a callgrind profile of the Python loop (vehicle plus native estimator, as
 9 s, the difference of two run lengths, per 1 ms step, some 70 k instructions) puts the FMUs' own code
 at about 19 k (VehicleDynamics 14.2 k, libm 3.1 k, FrictionEstimatorNative 0.9 k) and the loop
 itself at the rest: CPython 17.9 k, libffi 12.1 k, ctypes 9.6 k (argument objects), numpy 8.4 k (the
-copies into the bus and the record). In C the whole step costs 18.9 k against 71.5 k
+copies into the bus and the record). In C the whole step costs 18.3 k against 71.1 k
 (``python benchmarks/bench_step_instructions.py --closed-loop``). The C loop makes
 the same FMI calls in the same order with the same values (doubles copied, Integer/Boolean values
 converted as numpy converts them), so a run's outputs are bit-identical to the Python loop's
