@@ -43,16 +43,31 @@ def user_cache_dir() -> Path:
 _SOURCE_SUFFIXES = (".c", ".h", ".toml", ".py", ".npz", ".json")
 
 
+def fmu_source_files() -> list[tuple[Path, Path]]:
+    """(root, file) of every file the default FMUs are built from: the FMU sources, the estimator
+    package and its weights, and the FMI build code (golden references excluded)."""
+    return [
+        (root, path)
+        for root in (VEHICLE_SOURCES, FMU_SOURCES, PACKAGE_DIR / "fmi")
+        for path in sorted(root.rglob("*"))
+        if path.suffix in _SOURCE_SUFFIXES and "references" not in path.parts
+    ]
+
+
 @cache
 def sources_key() -> str:
     """16 hex digits hashed from every FMU source file and the FMI build code: the cache folder of an
     installed package's FMUs, so a changed package never reuses FMUs built from other sources."""
     digest = hashlib.sha256()
-    for root in (VEHICLE_SOURCES, FMU_SOURCES, PACKAGE_DIR / "fmi"):
-        for path in sorted(root.rglob("*")):
-            if path.suffix in _SOURCE_SUFFIXES and "references" not in path.parts:
-                digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
+    for root, path in fmu_source_files():
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
+
+
+def newest_source_time() -> float:
+    """Modification time [s since the epoch] of the newest FMU source file (:func:`fmu_source_files`):
+    in a checkout an FMU older than this was built from other sources."""
+    return max(path.stat().st_mtime for _, path in fmu_source_files())
 
 
 BUILD_DIR = REPO_ROOT / "build" if IN_CHECKOUT else user_cache_dir()

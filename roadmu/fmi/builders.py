@@ -54,12 +54,21 @@ BUILDERS: dict[str, Builder] = {
 }
 
 
+def _stale(path: Path) -> bool:
+    """True if the FMU at ``path`` is missing or, in a checkout, older than a source it is built from
+    (an installed package keys its FMU folder by the sources' hash instead, paths.sources_key)."""
+    if not path.exists():
+        return True
+    return paths.IN_CHECKOUT and path.stat().st_mtime < paths.newest_source_time()
+
+
 def ensure_fmu(path: Path) -> Path:
-    """``path`` itself; when it is missing and is one of the default FMUs (``paths.FMU_DIR/<Name>.fmu``),
-    build it there first. Concurrent callers wait on a lock instead of building twice."""
+    """``path`` itself; when it is one of the default FMUs (``paths.FMU_DIR/<Name>.fmu``) and missing
+    or older than its sources, build it there first. Concurrent callers wait on a lock instead of
+    building twice."""
     path = Path(path)
     root = paths.FMU_DIR.resolve()
-    if path.exists() or not path.resolve().is_relative_to(root):
+    if not path.resolve().is_relative_to(root) or not _stale(path):
         return path
     name = path.resolve().relative_to(root).with_suffix("").as_posix()  # e.g. fmi3/VehicleDynamics
     if name not in BUILDERS:
@@ -67,8 +76,9 @@ def ensure_fmu(path: Path) -> Path:
     root.mkdir(parents=True, exist_ok=True)
     with open(root / ".build.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if not path.exists():
-            print(f"building {name}.fmu into {root} (first use)", file=sys.stderr)
+        if _stale(path):
+            why = "its sources changed" if path.exists() else "first use"
+            print(f"building {name}.fmu into {root} ({why})", file=sys.stderr)
             staging = root / f".staging-{path.stem}"
             staged = BUILDERS[name](staging)
             path.parent.mkdir(parents=True, exist_ok=True)
