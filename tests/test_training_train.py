@@ -4,6 +4,7 @@ the same seed gives the same weights, and the export is what the estimator loads
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -129,4 +130,25 @@ def test_a_bad_vehicles_entry_is_named(tmp_path):
     config = tmp_path / "config.toml"
     config.write_text(CONFIG_PATH.read_text().replace('"7" = "fleet"', '"7" = "everyone"'))
     with pytest.raises(ValueError, match=r"\[vehicles\]"):
+        TrainConfig.load(config)
+
+
+def test_an_input_set_of_epochs_by_set_trains_its_own_epochs(small):
+    _, dataset, config = small
+    mixed = replace(config, epochs=2, epochs_by_set={4: 1})
+    for input_set, epochs in ((4, 1), (5, 2)):
+        alone = train_network(dataset, input_set, replace(config, epochs=epochs), progress=False)
+        other = train_network(dataset, input_set, replace(config, epochs=3 - epochs), progress=False)
+        got = train_network(dataset, input_set, mixed, progress=False)
+        np.testing.assert_array_equal(got.arrays["W1"], alone.arrays["W1"])
+        assert not np.array_equal(got.arrays["W1"], other.arrays["W1"])
+    shipped = TrainConfig.load()
+    assert shipped.epochs_for(4) == 40 and shipped.epochs_for(7) == shipped.epochs == 70
+    assert TrainConfig.load(epochs=2).epochs_for(4) == 2  # --epochs overrides every set
+
+
+def test_a_bad_epochs_by_set_entry_is_named(tmp_path):
+    config = tmp_path / "config.toml"
+    config.write_text(CONFIG_PATH.read_text().replace('"4" = 40', '"4" = 0'))
+    with pytest.raises(ValueError, match=r"\[epochs_by_set\]"):
         TrainConfig.load(config)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +24,7 @@ class TrainConfig:
     seed: int
     input_sets: tuple[int, ...]
     target: str
-    epochs: int
+    epochs: int  # every input set's, but those of epochs_by_set
     batch_size: int
     learning_rate: float
     learning_rate_final: float
@@ -34,12 +34,19 @@ class TrainConfig:
     output_range: tuple[float, float]
     feature_max: np.ndarray  # in the feature units, FEATURE_NAMES order
     vehicles: dict[int, str]  # per input set: "fleet" or "reference" (VEHICLE_CHOICES)
+    epochs_by_set: dict[int, int] = field(default_factory=dict)  # input sets trained other epochs
+
+    def epochs_for(self, input_set: int) -> int:
+        """The epochs input set ``input_set`` trains for."""
+        return self.epochs_by_set.get(input_set, self.epochs)
 
     @classmethod
     def load(cls, path: str | Path = CONFIG_PATH, **overrides) -> TrainConfig:
         with Path(path).open("rb") as stream:
             data = tomllib.load(stream)
         data.update({k: v for k, v in overrides.items() if v is not None})
+        if overrides.get("epochs") is not None:  # an override applies to every input set
+            data.pop("epochs_by_set", None)
         maxima = data["feature_max"]
         missing = [name for name in FEATURE_NAMES if name not in maxima]
         if missing:
@@ -67,4 +74,16 @@ class TrainConfig:
             output_range=(float(data["output_range"][0]), float(data["output_range"][1])),
             feature_max=np.array([float(maxima[name]) for name in FEATURE_NAMES]),
             vehicles={n: vehicles.get(n, "fleet") for n in INPUT_SET_FEATURES},
+            epochs_by_set=_epochs_by_set(data, path),
         )
+
+
+def _epochs_by_set(data: dict, path: str | Path) -> dict[int, int]:
+    """The config's [epochs_by_set] table: input set -> epochs, each a positive whole number."""
+    table = {int(n): v for n, v in data.get("epochs_by_set", {}).items()}
+    bad = {
+        n: v for n, v in table.items() if n not in INPUT_SET_FEATURES or not (isinstance(v, int) and v > 0)
+    }
+    if bad:
+        raise ValueError(f"{path}: [epochs_by_set] maps input sets to positive whole numbers, got {bad}")
+    return table

@@ -81,6 +81,7 @@ def _file_entry(network: TrainedNetwork, config: TrainConfig, validation: list[d
         "feature_units": list(FEATURE_UNITS[:n]),
         "multiply_accumulates_per_wheel": multiply_accumulates(n),
         "trained_on": TRAINED_ON[config.vehicles[network.input_set]],
+        "epochs": config.epochs_for(network.input_set),
         "training_domain": _ranges(FEATURE_NAMES[:n], FEATURE_UNITS[:n], network.arrays, "domain"),
         "calibration_domain": _ranges(CALIBRATION_NAMES, CALIBRATION_UNITS, network.arrays, "calibration"),
         "feature_max": [float(v) for v in network.arrays["feature_max"]],

@@ -163,14 +163,15 @@ def _fit(
         weights = torch.from_numpy(_row_weights(dataset, rows, config))
         model = FrictionNetwork(input_set, config.feature_max)
         optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
-        total_steps = config.epochs * math.ceil(features.shape[0] / config.batch_size)
+        epochs = config.epochs_for(input_set)
+        total_steps = epochs * math.ceil(features.shape[0] / config.batch_size)
         schedule = torch.optim.lr_scheduler.CosineAnnealingLR(
             optimiser, T_max=total_steps, eta_min=config.learning_rate_final
         )
         generator = torch.Generator().manual_seed(seed)
         losses = []
         bar = tqdm(
-            range(config.epochs), desc=f"train {input_set}-input, {label}", unit="epoch", disable=not progress
+            range(epochs), desc=f"train {input_set}-input, {label}", unit="epoch", disable=not progress
         )
         for _ in bar:
             order = torch.randperm(features.shape[0], generator=generator)
