@@ -103,11 +103,10 @@ static void adapt_radius(FeatureState *s, const FeatureParams *params, double vx
     const int memory = memory_real > 1.0 ? (int)memory_real : 1;
     double total = 0.0, dvx;
     int r, i;
+    if (s->braking || !(vx >= FREE_ROLLING_MIN_SPEED)) return; /* braking or slow: no buffer sum */
     for (r = 0; r < n; r++) total += s->buffer[r][0];
     dvx = total / n;
-    if (s->braking || !(vx >= FREE_ROLLING_MIN_SPEED) || !(dvx >= -FREE_ROLLING_MAX_ACCEL) ||
-        !(dvx <= FREE_ROLLING_MAX_ACCEL))
-        return;
+    if (!(dvx >= -FREE_ROLLING_MAX_ACCEL) || !(dvx <= FREE_ROLLING_MAX_ACCEL)) return;
     for (i = 0; i < N_WHEELS; i++) {
         if (s->clean[i] < n) continue; /* dVx is a mean of real samples only then */
         s->offset_count[i] = s->offset_count[i] < memory ? s->offset_count[i] + 1 : memory;

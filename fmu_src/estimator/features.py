@@ -252,12 +252,13 @@ class FeatureExtractor:
 
     def _adapt_radius(self, vx: float, slip: list[float]) -> None:
         """Update the free-rolling slips with this sample's ``slip`` [1] if the car rolls free."""
+        if not free_rolling.may_roll_free(self.braking, vx):  # braking or slow: no buffer sum
+            return
+        n = self.params.buffer_length
         total = 0.0  # the buffer's mean dVx, summed in row order as the C twin does
         for value in self.buffer[:, _DVX].tolist():
             total += value
-        dvx = total / self.params.buffer_length
-        if free_rolling.free_rolling(self.braking, vx, dvx):
-            n = self.params.buffer_length
+        if free_rolling.steady(total / n):
             full = [count >= n for count in self.clean]  # dVx is a mean of real samples only then
             self.slip_offset, self.offset_count = free_rolling.adapt(
                 self.slip_offset, self.offset_count, slip, full, self.offset_memory

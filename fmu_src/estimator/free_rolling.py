@@ -50,6 +50,12 @@ def adapt(
     return new_offset, new_count
 
 
-def free_rolling(braking: bool, vx: float, dvx: float) -> bool:
-    """True if a sample at speed ``vx`` [m/s] and buffer-mean acceleration ``dvx`` [m/s2] rolls free."""
-    return not braking and vx >= MIN_SPEED and -MAX_ACCEL <= dvx <= MAX_ACCEL
+def may_roll_free(braking: bool, vx: float) -> bool:
+    """True if a sample at speed ``vx`` [m/s] may be rolling free (checked before its acceleration,
+    whose buffer mean costs a sum over the buffer)."""
+    return not braking and vx >= MIN_SPEED
+
+
+def steady(dvx: float) -> bool:
+    """True if the buffer-mean acceleration ``dvx`` [m/s2] leaves the wheels without drive or drag slip."""
+    return -MAX_ACCEL <= dvx <= MAX_ACCEL
