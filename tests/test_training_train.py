@@ -152,3 +152,34 @@ def test_a_bad_epochs_by_set_entry_is_named(tmp_path):
     config.write_text(CONFIG_PATH.read_text().replace('"4" = 40', '"4" = 0'))
     with pytest.raises(ValueError, match=r"\[epochs_by_set\]"):
         TrainConfig.load(config)
+
+
+def test_the_absolute_loss_learns_the_median_where_the_squared_loss_learns_the_mean(small):
+    """Labels the inputs cannot tell apart (60 % asphalt 0.9, 40 % snow 0.35 at random on every row): the
+    squared loss settles on their mean 0.68, outside both bands; the absolute loss on their median 0.9."""
+    _, dataset, config = small
+    labels = np.where(np.random.default_rng(1).random(dataset.mu.size) < 0.6, 0.9, 0.35)
+    blind = replace(dataset, mu=labels.astype(np.float32))
+    config = replace(config, epochs=10, per_axle=False, weight_runs_equally=False, kind_weights={})
+    rows = dataset.features[dataset.rows(validation=False)][:2000, None, :6].repeat(4, axis=1)
+    for loss, expected in (("squared", 0.68), ("absolute", 0.9)):
+        trained = train_network(blind, 6, replace(config, loss=loss), progress=False)
+        estimate = np.median(Network(trained.arrays)(rows))
+        assert estimate == pytest.approx(expected, abs=0.04), loss
+
+
+def test_the_shipped_config_trains_set_7_on_classes_with_the_absolute_loss_and_the_paper_sets_as_before():
+    shipped = TrainConfig.load()
+    assert (shipped.loss_for(7), shipped.target_for(7)) == ("absolute", "class")
+    for input_set in (4, 5, 6):
+        assert (shipped.loss_for(input_set), shipped.target_for(input_set)) == ("squared", "mu")
+    overridden = TrainConfig.load(loss="squared", target="mu")  # --loss and --target override every set
+    assert (overridden.loss_for(7), overridden.target_for(7)) == ("squared", "mu")
+
+
+@pytest.mark.parametrize(("table", "bad"), [("loss_by_set", "cubic"), ("target_by_set", "grip")])
+def test_a_bad_per_set_loss_or_target_is_named(tmp_path, table, bad):
+    config = tmp_path / "config.toml"
+    config.write_text(CONFIG_PATH.read_text().replace(f'[{table}]\n"7" = ', f'[{table}]\n"7" = "{bad}" #'))
+    with pytest.raises(ValueError, match=rf"\[{table}\]"):
+        TrainConfig.load(config)

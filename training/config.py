@@ -12,6 +12,10 @@ from roadmu.estimator.features import FEATURE_NAMES, INPUT_SET_FEATURES
 
 CONFIG_PATH = Path(__file__).with_name("config.toml")
 TARGETS = ("mu", "class")
+# The training loss per row: "squared" error (the network learns the conditional mean of mu given its
+# inputs) or "absolute" error (the conditional median: where the inputs cannot tell two roads apart,
+# the median lies on one of them, the mean between them, outside both bands).
+LOSSES = ("squared", "absolute")
 # The runs an input set trains on: every vehicle of the grid's fleet, or its reference car alone (the
 # paper's car, or the car of ``roadmu train --vehicle``).
 VEHICLE_CHOICES = ("fleet", "reference")
@@ -35,18 +39,30 @@ class TrainConfig:
     feature_max: np.ndarray  # in the feature units, FEATURE_NAMES order
     vehicles: dict[int, str]  # per input set: "fleet" or "reference" (VEHICLE_CHOICES)
     epochs_by_set: dict[int, int] = field(default_factory=dict)  # input sets trained other epochs
+    loss: str = "squared"  # every input set's, but those of loss_by_set (LOSSES)
+    loss_by_set: dict[int, str] = field(default_factory=dict)
+    target_by_set: dict[int, str] = field(default_factory=dict)  # input sets with another target
 
     def epochs_for(self, input_set: int) -> int:
         """The epochs input set ``input_set`` trains for."""
         return self.epochs_by_set.get(input_set, self.epochs)
+
+    def loss_for(self, input_set: int) -> str:
+        """The loss input set ``input_set`` trains with (one of LOSSES)."""
+        return self.loss_by_set.get(input_set, self.loss)
+
+    def target_for(self, input_set: int) -> str:
+        """The target input set ``input_set`` learns (one of TARGETS)."""
+        return self.target_by_set.get(input_set, self.target)
 
     @classmethod
     def load(cls, path: str | Path = CONFIG_PATH, **overrides) -> TrainConfig:
         with Path(path).open("rb") as stream:
             data = tomllib.load(stream)
         data.update({k: v for k, v in overrides.items() if v is not None})
-        if overrides.get("epochs") is not None:  # an override applies to every input set
-            data.pop("epochs_by_set", None)
+        for name in ("epochs", "loss", "target"):  # an override applies to every input set
+            if overrides.get(name) is not None:
+                data.pop(f"{name}_by_set", None)
         maxima = data["feature_max"]
         missing = [name for name in FEATURE_NAMES if name not in maxima]
         if missing:
@@ -74,16 +90,27 @@ class TrainConfig:
             output_range=(float(data["output_range"][0]), float(data["output_range"][1])),
             feature_max=np.array([float(maxima[name]) for name in FEATURE_NAMES]),
             vehicles={n: vehicles.get(n, "fleet") for n in INPUT_SET_FEATURES},
-            epochs_by_set=_epochs_by_set(data, path),
+            epochs_by_set=_by_set(data, "epochs_by_set", path, _positive_int, "positive whole numbers"),
+            loss=_loss(data.get("loss", "squared"), path),
+            loss_by_set=_by_set(data, "loss_by_set", path, lambda v: v in LOSSES, f"one of {LOSSES}"),
+            target_by_set=_by_set(data, "target_by_set", path, lambda v: v in TARGETS, f"one of {TARGETS}"),
         )
 
 
-def _epochs_by_set(data: dict, path: str | Path) -> dict[int, int]:
-    """The config's [epochs_by_set] table: input set -> epochs, each a positive whole number."""
-    table = {int(n): v for n, v in data.get("epochs_by_set", {}).items()}
-    bad = {
-        n: v for n, v in table.items() if n not in INPUT_SET_FEATURES or not (isinstance(v, int) and v > 0)
-    }
+def _positive_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value > 0
+
+
+def _loss(value: object, path: str | Path) -> str:
+    if value not in LOSSES:
+        raise ValueError(f"{path}: loss must be one of {LOSSES}, got {value!r}")
+    return str(value)
+
+
+def _by_set(data: dict, table_name: str, path: str | Path, valid, what: str) -> dict:
+    """A per-input-set table of the config ([epochs_by_set], [loss_by_set]): input set -> value."""
+    table = {int(n): v for n, v in data.get(table_name, {}).items()}
+    bad = {n: v for n, v in table.items() if n not in INPUT_SET_FEATURES or not valid(v)}
     if bad:
-        raise ValueError(f"{path}: [epochs_by_set] maps input sets to positive whole numbers, got {bad}")
+        raise ValueError(f"{path}: [{table_name}] maps input sets to {what}, got {bad}")
     return table

@@ -52,6 +52,11 @@ TRAINED_ON = {
     "reference": "the grid's reference-car runs (the paper's car at three loads, or the car of --vehicle)",
     "fleet": "every run of the grid: the reference car and the fleet",
 }
+TARGET_TEXT = {
+    "mu": "the true road mu under the wheel",
+    "class": "the paper's class reference value of the band the true mu falls in (ice 0.1, snow 0.35, "
+    "asphalt 0.9; the true mu between the bands)",
+}
 DEFAULT_SET_NOTE = (
     "The estimator FMUs' default input_set (interface.toml), chosen on the foreign-vehicle suite's dev "
     "part and the grid's validation runs, never on the paper's catalogue or the suite's test part."
@@ -82,13 +87,15 @@ def _file_entry(network: TrainedNetwork, config: TrainConfig, validation: list[d
         "multiply_accumulates_per_wheel": multiply_accumulates(n),
         "trained_on": TRAINED_ON[config.vehicles[network.input_set]],
         "epochs": config.epochs_for(network.input_set),
+        "loss": config.loss_for(network.input_set),
+        "target": TARGET_TEXT[config.target_for(network.input_set)],
         "training_domain": _ranges(FEATURE_NAMES[:n], FEATURE_UNITS[:n], network.arrays, "domain"),
         "calibration_domain": _ranges(CALIBRATION_NAMES, CALIBRATION_UNITS, network.arrays, "calibration"),
         "feature_max": [float(v) for v in network.arrays["feature_max"]],
         "shared_across_wheels": not config.per_axle,
         "per_axle": config.per_axle,
         "sha256": hashlib.sha256(data).hexdigest(),
-        "final_training_mse": [round(float(v), 6) for v in network.final_losses],
+        "final_training_loss": [round(float(v), 6) for v in network.final_losses],
         "training_seconds": round(network.seconds, 1),
         "validation": validation,
     }
@@ -129,9 +136,6 @@ def export(
         "weights": "one network per axle (front: fl, fr; rear: rl, rr)"
         if config.per_axle
         else "shared by the wheels",
-        "target": {"mu": "the true road mu under the wheel", "class": "the paper's class reference values"}[
-            config.target
-        ],
         "training_data": grid_description(grid),
         "dataset_key": dataset.key,
         "dataset_rows": int(dataset.features.shape[0]),

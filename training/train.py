@@ -61,7 +61,7 @@ def _row_weights(dataset: Dataset, rows: np.ndarray, config: TrainConfig) -> np.
 
 @dataclass
 class TrainedNetwork:
-    """A trained input set: its weight-file arrays, final training loss (weighted MSE) of each fitted
+    """A trained input set: its weight-file arrays, final training loss (weighted mean squared or absolute error, TrainConfig.loss_for) of each fitted
     network (one, or front and rear) and training time [s]."""
 
     input_set: int
@@ -159,11 +159,12 @@ def _fit(
         n = INPUT_SET_FEATURES[input_set]
         features = torch.from_numpy(np.ascontiguousarray(dataset.features[rows, :n]))
         mu = dataset.mu[rows]
-        target = torch.from_numpy(mu if config.target == "mu" else class_targets(mu))
+        target = torch.from_numpy(mu if config.target_for(input_set) == "mu" else class_targets(mu))
         weights = torch.from_numpy(_row_weights(dataset, rows, config))
         model = FrictionNetwork(input_set, config.feature_max)
         optimiser = torch.optim.Adam(model.parameters(), lr=config.learning_rate)
         epochs = config.epochs_for(input_set)
+        absolute = config.loss_for(input_set) == "absolute"
         total_steps = epochs * math.ceil(features.shape[0] / config.batch_size)
         schedule = torch.optim.lr_scheduler.CosineAnnealingLR(
             optimiser, T_max=total_steps, eta_min=config.learning_rate_final
@@ -180,13 +181,14 @@ def _fit(
                 batch = order[first : first + config.batch_size]
                 optimiser.zero_grad()
                 error = model(features[batch]) - target[batch]
-                loss = torch.mean(weights[batch] * error * error)
+                loss = torch.mean(weights[batch] * (torch.abs(error) if absolute else error * error))
                 loss.backward()
                 optimiser.step()
                 schedule.step()
                 epoch_loss += float(loss.detach()) * batch.numel()
             losses.append(epoch_loss / features.shape[0])
-            bar.set_postfix(rmse=f"{math.sqrt(losses[-1]):.3f}")
+            shown = losses[-1] if absolute else math.sqrt(losses[-1])
+            bar.set_postfix({"mae" if absolute else "rmse": f"{shown:.3f}"})
         return model.export_arrays(config.output_range), losses
     finally:
         torch.set_num_threads(threads)

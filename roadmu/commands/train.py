@@ -22,7 +22,7 @@ from roadmu.commands.dataset import add_dataset_options, car_parameters, load_da
 def register(subparsers: argparse._SubParsersAction) -> None:
     from roadmu.estimator.estimator import INPUT_SETS
     from roadmu.estimator.network import WEIGHTS_DIR
-    from roadmu.training.config import CONFIG_PATH, TARGETS
+    from roadmu.training.config import CONFIG_PATH, LOSSES, TARGETS
 
     parser = subparsers.add_parser(
         "train", help="train the estimator's networks (needs the train extra: torch)", description=__doc__
@@ -40,6 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--epochs", type=positive_int, help="override the config's epochs")
     parser.add_argument("--target", choices=TARGETS, help="override the config's target")
+    parser.add_argument("--loss", choices=LOSSES, help="override the config's loss, for every input set")
     parser.add_argument(
         "--train-jobs",
         type=positive_int,
@@ -122,7 +123,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"roadmu train: error: {problem}")
         return 2
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(message)s")
-    config = TrainConfig.load(args.config, epochs=args.epochs, target=args.target, input_sets=args.input_set)
+    config = TrainConfig.load(
+        args.config, epochs=args.epochs, target=args.target, loss=args.loss, input_sets=args.input_set
+    )
     start = time.perf_counter()
     try:
         dataset = load_dataset(args)
