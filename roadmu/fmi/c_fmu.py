@@ -117,8 +117,15 @@ def guid_header(guid: str) -> str:
     )
 
 
-def _compile(compiler: str, flags: Sequence[str], work: Path, sources: list[str], out: str) -> bytes:
-    command = [compiler, *flags, "-I.", *sources, "-o", out, "-lm"]
+def _compile(
+    compiler: str,
+    flags: Sequence[str],
+    work: Path,
+    sources: list[str],
+    out: str,
+    libs: Sequence[str] = ("-lm",),
+) -> bytes:
+    command = [compiler, *flags, "-I.", *sources, "-o", out, *libs]
     result = subprocess.run(command, capture_output=True, text=True, cwd=work)
     if result.returncode != 0:
         raise RuntimeError(f"{compiler} failed in {work}:\n{' '.join(command)}\n{result.stderr}")

@@ -31,6 +31,7 @@ from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation, fmi2LastSuccessfulTime
 
 from roadmu.fmi import fmi_logging, pythonfmu_exit
 from roadmu.fmi.fmi_logging import STATUS_NAMES
+from roadmu.fmi.pythonfmu_guard import is_guarded
 
 RULES_PATH = Path(__file__).with_name("fmi2_call_rules.toml")
 STATES = ("instantiated", "initializationMode", "stepComplete", "terminated", "error")
@@ -71,10 +72,12 @@ _NULL_CALLS: dict[str, tuple] = {
 }
 
 
-# Cells a pythonfmu 0.7.0 FMU cannot be put through without crashing the process: the call raises in
-# Python (Fmi2Slave.get_real has no other way to refuse), and pythonfmu's exception handler answers
-# fmi2Fatal and drops its references to the Python instance and class (cleanPyObject), so later calls
-# use freed objects. The error state is only reached through such a call.
+# Cells a bare pythonfmu 0.7.0 binary cannot be put through without crashing the process: the call
+# raises in Python (Fmi2Slave.get_real has no other way to refuse), and pythonfmu's exception handler
+# answers fmi2Fatal and drops its references to the Python instance and class (cleanPyObject), so later
+# calls use freed objects. The error state is only reached through such a call. The project's own
+# pythonfmu FMUs have the C guard in front of that binary (roadmu/fmi/pythonfmu_guard.py), which
+# refuses these calls itself: they run every cell, the NULL-instance ones too.
 PYTHONFMU_NOT_RUN = {
     "fmi2GetReal of an unknown value reference": "Fmi2Slave.get_real raises; pythonfmu 0.7.0 then frees the instance",
     "fmi2GetReal of an Integer variable": "Fmi2Slave.get_real raises; pythonfmu 0.7.0 then frees the instance",
@@ -327,14 +330,15 @@ def _driver(unzipdir: str):
 def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = True) -> list[Cell]:
     """Run every rule of the table on ``fmu`` (FMI 2 or FMI 3: calls the FMI 3 API has no counterpart
     of are left out); one Cell per (call, state), plus the GUID (token) and, if
-    ``null_instance``, the NULL-instance cells (pythonfmu 0.7.0 dereferences a NULL instance and
-    crashes the process, so its FMUs are run with ``null_instance=False``). On a pythonfmu FMU the
-    cells of PYTHONFMU_NOT_RUN and PYTHONFMU_UNREACHABLE_STATES are recorded as "not run"."""
+    ``null_instance``, the NULL-instance cells (a bare pythonfmu 0.7.0 binary dereferences a NULL
+    instance and crashes the process, so such FMUs are run with ``null_instance=False``). On a pythonfmu
+    FMU without the guard the cells of PYTHONFMU_NOT_RUN and PYTHONFMU_UNREACHABLE_STATES are recorded
+    as "not run"."""
     rules = rules or load_rules()
     unzipdir = fmpy.extract(str(fmu), tempfile.mkdtemp(prefix="roadmu-conformance-"))
     try:
         pythonfmu_exit.note_loaded(unzipdir)
-        is_pythonfmu = pythonfmu_exit.is_pythonfmu(unzipdir)
+        bare_pythonfmu = pythonfmu_exit.is_pythonfmu(unzipdir) and not is_guarded(unzipdir)
         driver = _driver(unzipdir)
         calls = _calls(driver)
         cells = []
@@ -345,7 +349,7 @@ def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = 
             for state in STATES:
                 if state not in rule["expect"]:
                     continue
-                if is_pythonfmu and (
+                if bare_pythonfmu and (
                     rule["call"] in PYTHONFMU_NOT_RUN or state in PYTHONFMU_UNREACHABLE_STATES
                 ):
                     got = NOT_RUN

@@ -19,8 +19,12 @@ cached: see docs/toolchain.md); then replace pythonfmu's modelDescription.xml, w
 content, and rewrite the archive with sorted entries and fixed timestamps. The same sources give a
 byte-identical FMU.
 
-Replacing the GUID is safe: pythonfmu 0.7.0's binary ignores the GUID passed to fmi2Instantiate
-and its Python side only writes ``Fmi2Slave.guid`` into the XML at build time.
+Last, pythonfmu's library is renamed and a C guard compiled in its place
+(:mod:`roadmu.fmi.pythonfmu_guard`): it keeps the C runtime's FMI 2 call rules and checks the GUID
+against the one written here, which is hashed from pythonfmu's files and the guard's sources (the
+compiled guard embeds the GUID, so it cannot be part of the hash). Replacing pythonfmu's GUID is safe:
+pythonfmu 0.7.0's binary ignores the GUID passed to fmi2Instantiate and its Python side only writes
+``Fmi2Slave.guid`` into the XML at build time.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from roadmu.fmi.derived_interface import derived_interface_text, is_derived
 from roadmu.fmi.fmu_documentation import documentation_files
 from roadmu.fmi.interface import Interface, load_interface
 from roadmu.fmi.model_description import CoSimulationCapabilities, content_guid, model_description_xml
+from roadmu.fmi.pythonfmu_guard import guard_binaries, guard_sources
 from roadmu.paths import FMU_SOURCES
 
 INTERFACE_JSON = "interface.json"
@@ -166,7 +171,13 @@ def build_python_fmu(model_dir: Path, dest_dir: Path, weights_dir: Path | None =
                 if not info.is_dir() and info.filename != "modelDescription.xml"
             }
 
-    guid = content_guid(interface_text.encode(), *(n.encode() + b"\0" + files[n] for n in sorted(files)))
+    sources = guard_sources(interface)
+    guid = content_guid(
+        interface_text.encode(),
+        *(n.encode() + b"\0" + files[n] for n in sorted(files)),
+        *(n.encode() + b"\0" + sources[n].encode() for n in sorted(sources)),
+    )
+    files = guard_binaries(files, name, sources, guid)
     files["modelDescription.xml"] = model_description_xml(interface, guid=guid, capabilities=CAPABILITIES)
     files.update(documentation_files(model_dir, name))
     return write_fmu_archive(Path(dest_dir) / f"{name}.fmu", files)
