@@ -89,8 +89,8 @@ def test_an_impossible_calibration_fails_initialisation_of_both_fmus(fmu_dir, tm
     cases = [(name, value) for name, value, _ in IMPOSSIBLE]
     native = _initialise_with(str(fmu_dir / "FrictionEstimatorNative.fmu"), trace_path, cases)
     result = {f"FrictionEstimatorNative {k}": v for k, v in native.items()}
-    # pythonfmu 0.7.0 answers an exception in fmi2ExitInitializationMode with fmi2Fatal and is left in
-    # a state that can crash the process later (docs/toolchain.md): one fresh process per case.
+    # The Python FMU's guard answers the exception with fmi2Error and leaves pythonfmu's raised instance
+    # alone, but each case still gets a fresh process: pythonfmu FMUs share the host's sys.modules.
     for index, case in enumerate(cases):
         python = _initialise_with(str(fmu_dir / "FrictionEstimator.fmu"), trace_path, [case])
         result[f"FrictionEstimator {index}"] = python["0"]

@@ -11,10 +11,11 @@ implausible inputs cannot make fmi2DoStep return fmi2Warning. They are reported 
 message with status fmi2Warning (category logStatusWarning; the importer must turn logging on) and
 by the ``input_fault`` / ``input_fault_code`` outputs; the step itself returns fmi2OK.
 
-Call rules (roadmu_fmi2_rules.RuledSlave, shared with EmptyPython): fmi2DoStep outside stepComplete
-or with h <= 0 is refused with an fmi2Error message and fmi2Discard (pythonfmu 0.7.0 has no way to
-return fmi2Error), a fixed parameter set after initialisation is ignored with an fmi2Error message.
-The readme beside this file lists what pythonfmu 0.7.0 makes impossible.
+Call rules: the FMU's binary is a C guard in front of pythonfmu's (roadmu/fmi/pythonfmu_guard.py) that
+refuses a call in the wrong state, h <= 0, a fixed parameter after initialisation and the like with
+fmi2Error before it reaches Python, and answers a Python exception with fmi2Error. Behind it,
+roadmu_fmi2_rules.RuledSlave (shared with EmptyPython) keeps the checks a bare pythonfmu binary
+allows. The readme beside this file has both.
 
 Registration, call rules and FMU state: roadmu_fmi2_rules.estimator_facade, shared with
 FrictionEstimatorModelBased (one interface, one facade).

@@ -18,8 +18,10 @@ pass the GUID of fmi2Instantiate to Python. Within that, :class:`RuledSlave`
 - registers variables declaratively: every getter and setter is a named function bound with
   functools.partial (no lambdas).
 
-What it cannot do is listed, with the reason, in tests/test_fmi2_conformance.py (named xfails) and in
-the FrictionEstimator readme.
+The project's FMUs do not depend on these checks any more: their binary is a C guard in front of
+pythonfmu's (roadmu/fmi/pythonfmu_guard.py) that refuses every such call with fmi2Error before it
+reaches Python, so the checks here answer only for a bare pythonfmu binary. What each of the two does
+is in the FrictionEstimator readme.
 """
 
 import json
