@@ -221,3 +221,24 @@ def test_a_python_exception_is_fmi2Error_and_reset_makes_a_new_slave(fmu_dir):
     errors = [message for status, message in data["messages"] if status == 3]
     assert "wheel_radius" in errors[0]
     assert errors[1].startswith("fmi2GetReal: the Python slave was lost with the exception reported earlier")
+
+
+def test_warnings_reach_an_importer_that_left_logging_off(fmu_dir, tmp_path):
+    """With logging off, pythonfmu's binary passes on nothing; the guard passes on warnings and errors
+    (as the C runtime does) and still holds back fmi2OK messages."""
+    code = """
+    with fmi_logging.capture() as messages:
+        slave.instantiate(callbacks=fmi_logging.callbacks(), loggingOn=False)
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        slave.setReal([vr["vx"]], [float("nan")])
+        slave.doStep(0.0, 1e-2)
+        slave.freeInstance()
+    print(json.dumps([[m.status, m.message] for m in messages]))
+    """
+    guarded = run_fresh(_SESSION.format(path=str(fmu_dir / "FrictionEstimator.fmu")) + code)
+    bare_fmu = _without_guard(fmu_dir / "FrictionEstimator.fmu", tmp_path / "FrictionEstimator.fmu")
+    assert run_fresh(_SESSION.format(path=str(bare_fmu)) + code) == []
+    assert [status for status, _ in guarded] == [1]
+    assert "non-finite input" in guarded[0][1]
