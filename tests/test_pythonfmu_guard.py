@@ -242,3 +242,21 @@ def test_warnings_reach_an_importer_that_left_logging_off(fmu_dir, tmp_path):
     assert run_fresh(_SESSION.format(path=str(bare_fmu)) + code) == []
     assert [status for status, _ in guarded] == [1]
     assert "non-finite input" in guarded[0][1]
+
+
+def test_pythonfmus_bare_binary_still_needs_the_guard(fmu_dir, tmp_path):
+    """The same FMU with pythonfmu's own binary: the conformance driver runs it without crashing (the
+    cells that would are "not run") and it misses what the guard meets. Fails, and says so, when a
+    pythonfmu release keeps a rule itself."""
+    bare_fmu = _without_guard(fmu_dir / "FrictionEstimator.fmu", tmp_path / "FrictionEstimator.fmu")
+    cells = run_fresh(f"""
+        import json
+        from roadmu.fmi.conformance import check_fmu
+        print(json.dumps({{f"{{c.call}} | {{c.state}}": c.got for c in check_fmu({str(bare_fmu)!r})}}))
+    """)
+    assert cells["fmi2DoStep | terminated"] == "discard"  # refused by roadmu_fmi2_rules, as it can
+    assert cells["fmi2SetupExperiment | stepComplete"] == "ok"
+    assert cells["setting a fixed parameter | stepComplete"] == "ok"  # ignored with a message
+    assert cells["fmi2Instantiate with a wrong GUID | -"] == "an instance"
+    assert cells["fmi2GetReal of an unknown value reference | stepComplete"] == "not run"  # would raise
+    assert cells["fmi2DoStep with a NULL instance | -"] == "not run"  # would crash

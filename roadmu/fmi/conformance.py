@@ -330,10 +330,9 @@ def _driver(unzipdir: str):
 def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = True) -> list[Cell]:
     """Run every rule of the table on ``fmu`` (FMI 2 or FMI 3: calls the FMI 3 API has no counterpart
     of are left out); one Cell per (call, state), plus the GUID (token) and, if
-    ``null_instance``, the NULL-instance cells (a bare pythonfmu 0.7.0 binary dereferences a NULL
-    instance and crashes the process, so such FMUs are run with ``null_instance=False``). On a pythonfmu
-    FMU without the guard the cells of PYTHONFMU_NOT_RUN and PYTHONFMU_UNREACHABLE_STATES are recorded
-    as "not run"."""
+    ``null_instance``, the NULL-instance cells. On a pythonfmu FMU without the guard the cells of
+    PYTHONFMU_NOT_RUN and PYTHONFMU_UNREACHABLE_STATES and the NULL-instance cells (its binary
+    dereferences a NULL instance and crashes the process) are recorded as "not run"."""
     rules = rules or load_rules()
     unzipdir = fmpy.extract(str(fmu), tempfile.mkdtemp(prefix="roadmu-conformance-"))
     try:
@@ -365,7 +364,7 @@ def check_fmu(fmu: str | Path, rules: dict | None = None, null_instance: bool = 
         if null_instance:
             expected = rules["null_instance"]["expect"]
             for name, args in driver.null_calls.items():
-                got = status_name(driver.raw(name)(None, *args))
+                got = NOT_RUN if bare_pythonfmu else status_name(driver.raw(name)(None, *args))
                 cells.append(Cell(f"{name} with a NULL instance", "-", expected, got))
         return cells
     finally:
