@@ -69,6 +69,44 @@ int estimator_check_params(const EstimatorParams *p, char *error, unsigned size)
     return -1;
 }
 
+/* road_memory.py RoadMemory.__init__; `physics`: the input set reads more than the paper's features. */
+static void road_memory_init(RoadMemory *m, const EstimatorParams *p, int physics)
+{
+    const double length = p->wheelbase < ROAD_WHEELBASE_MAX ? p->wheelbase : ROAD_WHEELBASE_MAX;
+    int k;
+    m->active = physics && p->wheelbase <= ROAD_WHEELBASE_MAX;
+    m->size = (int)ceil(length / ROAD_BIN_LENGTH) + 2;
+    if (!(m->size <= ROAD_BINS_MAX)) m->size = ROAD_BINS_MAX; /* a NaN wheelbase: refused by the checks */
+    m->distance = 0.0;
+    m->filled = -1;
+    for (k = 0; k < ROAD_BINS_MAX; k++) m->front[k][0] = m->front[k][1] = p->mu_default;
+}
+
+/* road_memory.py RoadMemory.follow: record the front estimates of mu_net at this sample, publish into
+ * mu_hat the rear ones lowered to the same-side front's ice reading of the road under them. */
+static void road_memory_follow(RoadMemory *m, double wheelbase, double sample_time, const double mu_net[N_WHEELS],
+                               double vx, double mu_hat[N_WHEELS])
+{
+    long long current, k;
+    double behind;
+    int side;
+    m->distance += (vx > 0.0 ? vx : 0.0) * sample_time;
+    current = (long long)floor(m->distance / ROAD_BIN_LENGTH);
+    for (k = m->filled + 1 > current - m->size + 1 ? m->filled + 1 : current - m->size + 1; k <= current; k++) {
+        m->front[k % m->size][0] = mu_net[0];
+        m->front[k % m->size][1] = mu_net[1];
+    }
+    m->filled = current;
+    for (side = 0; side < N_WHEELS; side++) mu_hat[side] = mu_net[side];
+    behind = m->distance - wheelbase;
+    if (!(m->active && behind >= 0.0)) return;
+    k = (long long)floor(behind / ROAD_BIN_LENGTH) % m->size;
+    for (side = 0; side < 2; side++) {
+        const double front = m->front[k][side];
+        if (front < ROAD_ICE_MAX && front < mu_hat[2 + side]) mu_hat[2 + side] = front;
+    }
+}
+
 void estimator_init(Estimator *est, const EstimatorParams *params)
 {
     int i;
@@ -92,7 +130,12 @@ void estimator_init(Estimator *est, const EstimatorParams *params)
     est->feature_params.cg_height = params->cg_height;
     guard_reset(&est->guard);
     features_reset(&est->features);
+    {
+        const NetworkWeights *net = network_for_input_set(params->input_set);
+        road_memory_init(&est->memory, params, net && net->n_features > N_PAPER_FEATURES);
+    }
     for (i = 0; i < N_WHEELS; i++) {
+        est->mu_net[i] = params->mu_default;
         est->mu_hat[i] = params->mu_default;
         est->estimated[i] = 0;
         est->road_class[i] = ROAD_CLASS_UNKNOWN;
@@ -133,12 +176,15 @@ int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHE
         if (net) network_evaluate(net, (const double(*)[N_FEATURES])fs->features, mu);
         for (i = 0; i < N_WHEELS; i++) {
             if (fs->updated[i] && net) {
-                est->mu_hat[i] = mu[i];
+                est->mu_net[i] = mu[i];
                 est->estimated[i] = 1;
             }
-            est->road_class[i] = est->estimated[i] ? road_class_of(est->mu_hat[i]) : ROAD_CLASS_UNKNOWN;
         }
     }
+    road_memory_follow(&est->memory, est->params.wheelbase, est->params.sample_time, est->mu_net, sample->vx,
+                       est->mu_hat);
+    for (i = 0; i < N_WHEELS; i++)
+        est->road_class[i] = est->estimated[i] ? road_class_of(est->mu_hat[i]) : ROAD_CLASS_UNKNOWN;
     {
         const NetworkDomain *domain = domain_for_input_set(est->params.input_set);
         if (domain)

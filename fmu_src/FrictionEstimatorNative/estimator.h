@@ -38,6 +38,15 @@ typedef struct {
 /* What a step changed in the fault state, for the log (estimator.py's _report). */
 typedef enum { EVENT_NONE = 0, EVENT_FAULT, EVENT_CLEARED } EstimatorEvent;
 
+/* road_memory.py RoadMemory: the front wheels' estimates over the last wheelbase of road. */
+typedef struct {
+    int active;            /* 1 with the physics input set and a wheelbase <= ROAD_WHEELBASE_MAX */
+    int size;              /* bins in use */
+    double distance;       /* [m] travelled since the first sample */
+    long long filled;      /* the last bin written (absolute index); -1 before */
+    double front[ROAD_BINS_MAX][2]; /* per bin: the fl and fr estimates [1] */
+} RoadMemory;
+
 /* Plain data: a byte copy is a complete snapshot (the network is looked up by input_set). */
 typedef struct {
     EstimatorParams params;
@@ -45,6 +54,8 @@ typedef struct {
     FeatureParams feature_params;
     GuardState guard;
     FeatureState features;
+    double mu_net[N_WHEELS]; /* the network's own estimates; mu_hat publishes them (road memory) */
+    RoadMemory memory;
     double mu_hat[N_WHEELS];
     int estimated[N_WHEELS];
     int road_class[N_WHEELS];

@@ -5,7 +5,8 @@ the eq. 1-4 pre-processing (features.py) and, for the wheels whose features were
 eq. 5 network (network.py). Outputs, per wheel (fl, fr, rl, rr):
 
 - ``mu_hat`` [1]: the latest estimate, held outside the braking window; ``mu_default`` before the
-  first estimate of that wheel;
+  first estimate of that wheel; at input set 7 a rear wheel's is lowered to its same-side front
+  wheel's ice reading of the road under it (road_memory.py);
 - ``valid``: True while the estimate is backed by the current braking, i.e. a braking is in
   progress, the wheel got an estimate since its onset, and the wheel's last ``buffer_length``
   samples and its present sample are all usable, and the wheel is in domain;
@@ -33,6 +34,9 @@ from .inputs import CheckedSample, InputLimits
 from .network import WEIGHTS_DIR, Network, weights_path
 from .per_wheel import PerWheelEstimator
 from .road_class import UNKNOWN, road_class
+from .road_memory import STATE_FIELDS as MEMORY_FIELDS
+from .road_memory import RoadMemory
+from .state import restore, snapshot
 
 INPUT_SETS = tuple(INPUT_SET_FEATURES)  # 4, 5, 6: the paper's; 7: with the physics features
 _EARLY = 1e-5  # fraction of a sample period: advance's shortcut stays clear of the grid tolerance
@@ -115,8 +119,12 @@ class FrictionEstimator(PerWheelEstimator):
             raise ValueError(
                 f"weights expect features {self.network.feature_names}, input_set needs {expected}"
             )
-        # Input set 7's physics features only where the network reads them.
-        super().__init__(self.params, physics_features=self.n_features > len(PAPER_FEATURE_NAMES))
+        # Input set 7's physics features and road memory only where the network reads them.
+        physics = self.n_features > len(PAPER_FEATURE_NAMES)
+        super().__init__(self.params, physics_features=physics)
+        self.mu_net = self.mu_hat.tolist()  # the network's own estimates; mu_hat publishes them
+        p = self.params
+        self.road_memory = RoadMemory(p.wheelbase, p.sample_time, p.mu_default) if physics else None
         self.messages = [
             ("warning", text)
             for text in self.domain.calibration_warnings(self.params.calibration(), path.name)
@@ -130,13 +138,18 @@ class FrictionEstimator(PerWheelEstimator):
         """The network's estimate for the wheels whose features were refreshed; ``in_domain`` from
         the present mass and features. Backed: the wheels the extractor publishes in this braking."""
         extractor = self.extractor
-        if extractor.any_updated:
-            refreshed = extractor.updated
+        refreshed = extractor.any_updated
+        if refreshed:
             mu = self.network(extractor.features[:, : self.n_features])
-            self.mu_hat = np.where(refreshed, mu, self.mu_hat)
-            self.estimated = self.estimated | refreshed
-            self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
+            self.mu_net = np.where(extractor.updated, mu, self.mu_net).tolist()
+            self.estimated = self.estimated | extractor.updated
             self._domain_mass = None
+        published = (
+            self.mu_net if self.road_memory is None else self.road_memory.follow(self.mu_net, sample.vx)
+        )
+        if refreshed or published[2:] != self.mu_hat[2:].tolist():
+            self.mu_hat = np.array(published)
+            self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
         if sample.mass != self._domain_mass:
             features = extractor.features[:, : self.n_features]
             self.in_domain = self.domain.in_domain(features, sample.mass, self.estimated)
@@ -166,6 +179,17 @@ class FrictionEstimator(PerWheelEstimator):
         if extractor.idle(t):
             return self.fault_code
         return self.step(t, vx, omega, pressure, mass)
+
+    def _own_state(self) -> dict:
+        own = {"mu_net": list(self.mu_net)}
+        if self.road_memory is not None:
+            own["road_memory"] = snapshot(self.road_memory, MEMORY_FIELDS)
+        return own
+
+    def _restore_own_state(self, data: dict) -> None:
+        self.mu_net = [float(v) for v in data["mu_net"]]
+        if self.road_memory is not None:
+            restore(self.road_memory, MEMORY_FIELDS, data["road_memory"])
 
     def set_state(self, data: dict) -> None:
         super().set_state(data)

@@ -1,0 +1,69 @@
+"""Input set 7's road memory: a rear wheel drives over the road its front wheel touched a wheelbase ago.
+
+Below the friction peak a wheel cannot tell ice from asphalt (its slip at a low utilised friction looks
+the same on a stiff tyre); a wheel whose tyre saturates can (ABS on the front axle, which carries most
+of the brake force). The car's own geometry says where that evidence applies next: the rear wheel of
+the same side reaches the same patch of road after the car has travelled one ``wheelbase``. So while
+the same-side front wheel read ice there (its estimate below the ice band's upper edge, 0.2, the
+``road_class`` boundary), a rear wheel reports the lower of its own estimate and the front's; otherwise
+its own. Ice evidence only: a front wheel's higher readings never move a rear wheel (on the foreign
+suite's dev part, carrying snow readings too cost asphalt and split runs more than it gained).
+
+The memory is a ring of ``BIN_LENGTH`` bins of road behind the front axle, the distance travelled
+integrated from the vehicle speed at every point of the sample grid (``vx * sample_time``, ``vx`` floored
+at 0); each bin holds the front wheels' estimates from the last sample in it (bins the car skipped at
+speed get that sample's too). Wheelbases beyond ``WHEELBASE_MAX`` switch it off (the C twin sizes its
+ring by it). Constants are the project's choice; the paper estimates each wheel alone.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .road_class import BOUNDARIES
+
+BIN_LENGTH = 0.05  # m of road per bin
+WHEELBASE_MAX = 10.0  # m, longer wheelbases leave the memory off
+ICE_MAX = float(BOUNDARIES[0])  # 1, a front estimate below this is ice evidence
+STATE_FIELDS = ("distance", "filled", "front")
+
+
+def bins(wheelbase: float) -> int:
+    """Bins of the ring for a ``wheelbase`` [m] (at most ``WHEELBASE_MAX``): the wheelbase and two more."""
+    return math.ceil(min(wheelbase, WHEELBASE_MAX) / BIN_LENGTH) + 2
+
+
+class RoadMemory:
+    """The front wheels' estimates over the last wheelbase of road, and the rear wheels' reading of it."""
+
+    def __init__(self, wheelbase: float, sample_time: float, mu_default: float) -> None:
+        """``wheelbase`` [m] and ``sample_time`` [s] of the calibration; ``mu_default`` [1] fills the ring."""
+        self.wheelbase = wheelbase
+        self.sample_time = sample_time
+        self.active = wheelbase <= WHEELBASE_MAX
+        self.size = bins(wheelbase)
+        self.distance = 0.0  # m travelled since the first sample
+        self.filled = -1  # the last bin written (absolute index)
+        self.front = [float(mu_default)] * (2 * self.size)  # per bin: fl, fr
+
+    def follow(self, mu: list[float], vx: float) -> list[float]:
+        """Record the front estimates of ``mu`` [fl, fr, rl, rr] at this sample (speed ``vx`` [m/s]) and
+        return the published estimates: the rear ones lowered to the same-side front's ice reading of
+        the road under them."""
+        self.distance += (vx if vx > 0.0 else 0.0) * self.sample_time
+        current = math.floor(self.distance / BIN_LENGTH)
+        for k in range(max(self.filled + 1, current - self.size + 1), current + 1):
+            j = 2 * (k % self.size)
+            self.front[j] = mu[0]
+            self.front[j + 1] = mu[1]
+        self.filled = current
+        behind = self.distance - self.wheelbase
+        if not (self.active and behind >= 0.0):
+            return mu
+        j = 2 * (math.floor(behind / BIN_LENGTH) % self.size)
+        published = list(mu)
+        for side in (0, 1):
+            front = self.front[j + side]
+            if front < ICE_MAX and front < published[2 + side]:
+                published[2 + side] = front
+        return published
