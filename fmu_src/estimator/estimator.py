@@ -135,8 +135,9 @@ class FrictionEstimator(PerWheelEstimator):
         self._domain_mass: float | None = None
 
     def _update(self, sample: CheckedSample) -> np.ndarray:
-        """The network's estimate for the wheels whose features were refreshed; ``in_domain`` from
-        the present mass and features. Backed: the wheels the extractor publishes in this braking."""
+        """The network's estimate for the wheels whose features were refreshed, published through
+        the road memory at set 7 (every grid sample: the car moves on); ``in_domain`` from the
+        present mass and features. Backed: the wheels the extractor publishes in this braking."""
         extractor = self.extractor
         refreshed = extractor.any_updated
         if refreshed:
