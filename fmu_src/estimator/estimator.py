@@ -35,7 +35,6 @@ from .per_wheel import PerWheelEstimator
 from .road_class import UNKNOWN, road_class
 
 INPUT_SETS = tuple(INPUT_SET_FEATURES)  # 4, 5, 6: the paper's; 7: with the physics features
-_EARLY = 1e-5  # fraction of a sample period: advance's shortcut stays clear of the grid tolerance
 
 
 @dataclass(frozen=True)
@@ -150,19 +149,19 @@ class FrictionEstimator(PerWheelEstimator):
         estimate does not depend on the step size (features.py, "Any communication step"). Returns
         the fault code.
         """
-        if h > self.params.sample_time * (1.0 + 1e-6) and not self.warned_long_step:
-            self.warned_long_step = True
-            self.messages.append(("warning", long_step_warning(h, self.params.sample_time)))
-        extractor = self.extractor
+        if self.between_grid_points(t, h):  # the common case
+            return self.fault_code
         sample_time = self.params.sample_time
-        next_grid_point = extractor.t0 + (extractor.sample_index + 1) * sample_time
-        if not t + h < next_grid_point - _EARLY * sample_time:  # a grid point may be in the step
-            times = extractor.sample_times(t, h)  # NaN t0 (first call): from t on
-            if times:
-                for grid_time in times:
-                    self.step(grid_time, vx, omega, pressure, mass)
-                return self.fault_code
-        # No grid point in the step (the common case): step() would only find that out.
+        if h > sample_time * (1.0 + 1e-6) and not self.warned_long_step:
+            self.warned_long_step = True
+            self.messages.append(("warning", long_step_warning(h, sample_time)))
+        extractor = self.extractor
+        times = extractor.sample_times(t, h)  # NaN t0 (first call): from t on
+        if times:
+            for grid_time in times:
+                self.step(grid_time, vx, omega, pressure, mass)
+            return self.fault_code
+        # No grid point left in the step (one within the grid tolerance was sampled already).
         if extractor.idle(t):
             return self.fault_code
         return self.step(t, vx, omega, pressure, mass)

@@ -80,6 +80,11 @@ WINDOW_FRACTION = 0.99  # eq. 1-4: features only below 0.99 V0
 _DVX, _SLIP, _P, _DP, _DOMEGA = 0, slice(1, 5), slice(5, 9), slice(9, 13), slice(13, 17)
 BUFFER_COLUMNS = 17
 _GRID_TOLERANCE = 1e-6  # fraction of a sample period: absorbs rounding of the caller's time
+# How far ``quiet_until`` stays before the next grid point: this fraction of a sample period (wider
+# than the grid tolerance) and at least _QUIET_MIN [s] (beyond sample_clock's rounding to 1 ns), so a
+# step that ends before it can never sample a grid point.
+_QUIET_MARGIN = 1e-5
+_QUIET_MIN = 2e-9
 
 
 @dataclass(frozen=True)
@@ -179,12 +184,22 @@ class FeatureExtractor:
         self.slip_offset = [0.0] * 4  # free-rolling slip per wheel (free_rolling.py), set 7 only
         self.offset_count = [0] * 4
         self.offset_memory = free_rolling.samples(self.params.sample_time)
+        self.quiet_until = math.nan  # see _next_quiet_until; NaN before the first sample
+        self._quiet_margin = max(_QUIET_MARGIN * self.params.sample_time, _QUIET_MIN)  # s
 
     def get_state(self) -> dict:
         return snapshot(self, self.STATE_FIELDS)
 
     def set_state(self, data: dict) -> None:
         restore(self, self.STATE_FIELDS, data)
+        self._next_quiet_until()
+
+    def _next_quiet_until(self) -> None:
+        """Set ``quiet_until`` [s]: a communication step that ends before it holds no grid point not
+        sampled yet (the next one minus a margin); NaN (every comparison False) before the first
+        sample. Derived from ``t0`` and ``sample_index``, so it is not part of the state."""
+        next_grid_point = self.t0 + (self.sample_index + 1) * self.params.sample_time
+        self.quiet_until = next_grid_point - self._quiet_margin
 
     def due(self, t: float) -> bool:
         """True if a sample at ``t`` [s] enters the buffers: the first call, or a new grid point."""
@@ -239,6 +254,7 @@ class FeatureExtractor:
         if k <= self.sample_index:
             return False
         self.sample_index = k
+        self._next_quiet_until()
         slip = self._push(t, vx, omega, pressure, wheel_ok)
         self._track_braking(t, vx, pressure)
         if self.physics_features:

@@ -42,11 +42,25 @@ class PerWheelEstimator:
         self.in_domain = np.ones(4, dtype=bool)
         self.fault_code = 0
         self.messages: list[tuple[str, str]] = []
+        self._sample_time = float(params.sample_time)  # s, the longest step between_grid_points passes
 
     def _update(self, sample: CheckedSample) -> np.ndarray:
         """Refresh the estimates and ``in_domain`` from a sample on the grid (the extractor has
         processed it); return per wheel whether its estimate is backed by the current braking."""
         raise NotImplementedError
+
+    def between_grid_points(self, t: float, h: float) -> bool:
+        """True if the communication step [t, t + h) [s] holds no point of the sample grid not
+        sampled yet, after doing all that such a step does (the refresh flags clear; the outputs,
+        the state and the fault code stay): the cheap path of nine in ten steps at 1 ms, two
+        comparisons. False (nothing done) if the step may hold one, or is longer than a sample period.
+        """
+        extractor = self.extractor
+        if t + h < extractor.quiet_until and h <= self._sample_time:
+            if extractor.any_updated:
+                extractor.skip()
+            return True
+        return False
 
     def step(self, t: float, vx: float, omega, pressure, mass: float) -> int:
         """Process the raw inputs at time ``t`` [s]; return the fault code (0: inputs plausible).

@@ -122,6 +122,8 @@ class EstimatorFacade(RuledSlave):
         if self.step_refused(current_time, step_size):
             return False
         estimator = self._estimator
+        if estimator.between_grid_points(current_time, step_size):
+            return True  # nothing to sample: the outputs and messages stay as they are
         self.advance(estimator, current_time, step_size, self._u)
         if estimator.extractor.sample_index != self._published:
             self._publish()
