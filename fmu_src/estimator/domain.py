@@ -81,11 +81,16 @@ class Domain:
     def in_domain(self, features: np.ndarray, mass: float, estimated: np.ndarray) -> np.ndarray:
         """[4] bool: the present ``mass`` [kg] and, for wheels already ``estimated``, their current
         ``features`` [4, >= n] (feature units) lie inside the ranges."""
+        return np.array(self.in_domain_flags(np.asarray(features).tolist(), mass, list(estimated)))
+
+    def in_domain_flags(self, rows: list[list[float]], mass: float, estimated: list[bool]) -> list[bool]:
+        """:meth:`in_domain` on plain lists: the feature ``rows`` [4][>= n] and ``estimated`` [4];
+        plain Python on the values, faster than numpy scalars at this size."""
         low, high = self.feature_min, self.feature_max
         mass_ok = low[MASS_INDEX] <= mass <= high[MASS_INDEX]
         result = [mass_ok] * 4
-        if mass_ok:  # plain Python on the values: faster than numpy scalars at this size
-            for wheel, (row, done) in enumerate(zip(features.tolist(), estimated.tolist(), strict=True)):
+        if mass_ok:
+            for wheel, (row, done) in enumerate(zip(rows, estimated, strict=True)):
                 if done:  # map stops after the n features the ranges cover
                     result[wheel] = all(map(le, low, row)) and all(map(le, row, high))
-        return np.array(result)
+        return result

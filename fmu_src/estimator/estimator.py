@@ -24,15 +24,13 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from .calibration import CALIBRATION_NAMES, PAPER_CAR
 from .domain import Domain
 from .features import FEATURE_NAMES, INPUT_SET_FEATURES, PAPER_FEATURE_NAMES, FeatureParams
 from .inputs import CheckedSample, InputLimits
 from .network import WEIGHTS_DIR, Network, weights_path
 from .per_wheel import PerWheelEstimator
-from .road_class import UNKNOWN, road_class
+from .road_class import UNKNOWN, road_class_of
 
 INPUT_SETS = tuple(INPUT_SET_FEATURES)  # 4, 5, 6: the paper's; 7: with the physics features
 
@@ -125,22 +123,27 @@ class FrictionEstimator(PerWheelEstimator):
         # mass, the features and which wheels are estimated; the last two change only on a refresh.
         self._domain_mass: float | None = None
 
-    def _update(self, sample: CheckedSample) -> np.ndarray:
+    def _update(self, sample: CheckedSample) -> list[bool]:
         """The network's estimate for the wheels whose features were refreshed; ``in_domain`` from
-        the present mass and features. Backed: the wheels the extractor publishes in this braking."""
+        the present mass and features. Backed: the wheels the extractor publishes in this braking.
+        Plain Python on the four wheels' values (per_wheel.py)."""
         extractor = self.extractor
         if extractor.any_updated:
-            refreshed = extractor.updated
-            mu = self.network(extractor.features[:, : self.n_features])
-            self.mu_hat = np.where(refreshed, mu, self.mu_hat)
-            self.estimated = self.estimated | refreshed
-            self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
+            refreshed = extractor.updated_wheels()
+            mu = self.network.one(extractor.feature_rows())
+            self._mu_hat = [
+                new if r else old for new, old, r in zip(mu, self._mu_hat, refreshed, strict=True)
+            ]
+            self._estimated = [e or r for e, r in zip(self._estimated, refreshed, strict=True)]
+            self._road_class = [
+                road_class_of(m) if e else UNKNOWN for m, e in zip(self._mu_hat, self._estimated, strict=True)
+            ]
             self._domain_mass = None
         if sample.mass != self._domain_mass:
-            features = extractor.features[:, : self.n_features]
-            self.in_domain = self.domain.in_domain(features, sample.mass, self.estimated)
+            rows = extractor.feature_rows()
+            self._in_domain = self.domain.in_domain_flags(rows, sample.mass, self._estimated)
             self._domain_mass = sample.mass
-        return extractor.published
+        return extractor.published_wheels()
 
     def advance(self, t: float, h: float, vx: float, omega, pressure, mass: float) -> int:
         """One communication step [t, t + h) [s] with the inputs set before it (as :meth:`step`).

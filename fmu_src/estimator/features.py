@@ -66,7 +66,7 @@ from . import free_rolling
 from .calibration import CALIBRATION_NAMES, PAPER_CAR, calibration_problem
 from .inputs import CheckedSample, InputGuard, InputLimits
 from .physics import PHYSICS_FEATURE_NAMES, PHYSICS_FEATURE_UNITS, wheel_friction_features
-from .state import restore, snapshot
+from .state import ListArray, restore, snapshot
 
 PAPER_FEATURE_NAMES = ("V0", "dVx", "slip", "mass", "P", "dP")
 FEATURE_NAMES = (*PAPER_FEATURE_NAMES, *PHYSICS_FEATURE_NAMES)
@@ -80,9 +80,8 @@ WINDOW_FRACTION = 0.99  # eq. 1-4: features only below 0.99 V0
 _DVX, _SLIP, _P, _DP, _DOMEGA = 0, slice(1, 5), slice(5, 9), slice(9, 13), slice(13, 17)
 BUFFER_COLUMNS = 17
 _GRID_TOLERANCE = 1e-6  # fraction of a sample period: absorbs rounding of the caller's time
-# How far ``quiet_until`` stays before the next grid point: this fraction of a sample period (wider
-# than the grid tolerance) and at least _QUIET_MIN [s] (beyond sample_clock's rounding to 1 ns), so a
-# step that ends before it can never sample a grid point.
+# How far ``quiet_start`` stays before the next grid point: this fraction of a sample period (wider
+# than the grid tolerance) and at least _QUIET_MIN [s] (beyond sample_clock's rounding to 1 ns).
 _QUIET_MARGIN = 1e-5
 _QUIET_MIN = 2e-9
 
@@ -133,8 +132,14 @@ class FeatureExtractor:
     ``updated`` [4] says which wheels' features were refreshed by this call, ``braking`` whether a
     braking is in progress and ``published`` [4] which wheels got features during it.
     ``clean`` [4] counts the newest buffer entries per wheel built from usable samples only.
-    Scalars and short lists are plain Python (faster than numpy at this size).
+    Scalars and short lists are plain Python (faster than numpy at this size); ``features``,
+    ``updated`` and ``published`` read as numpy arrays made from plain lists (state.ListArray), whose
+    rows a refresh replaces and never modifies in place.
     """
+
+    features = ListArray(float)
+    published = ListArray(bool)
+    updated = ListArray(bool)
 
     STATE_FIELDS = (
         "t0",
@@ -177,29 +182,47 @@ class FeatureExtractor:
         self.braking = False
         self.v0 = 0.0
         self.release_since = math.nan
-        self.features = np.zeros((4, len(FEATURE_NAMES)))
-        self.published = np.zeros(4, dtype=bool)
-        self.updated = np.zeros(4, dtype=bool)
+        self._features = [[0.0] * len(FEATURE_NAMES) for _ in range(4)]
+        self._published = [False] * 4
+        self._updated = [False] * 4
         self.any_updated = False
         self.slip_offset = [0.0] * 4  # free-rolling slip per wheel (free_rolling.py), set 7 only
         self.offset_count = [0] * 4
         self.offset_memory = free_rolling.samples(self.params.sample_time)
-        self.quiet_until = math.nan  # see _next_quiet_until; NaN before the first sample
+        self.quiet_start = self.quiet_end = math.nan  # see _next_quiet; NaN before the first sample
         self._quiet_margin = max(_QUIET_MARGIN * self.params.sample_time, _QUIET_MIN)  # s
+        self._window_low = max(V_STOP, self.params.estimate_min_speed)  # m/s, eq. 1-4 window
+
+    def feature_rows(self) -> list[list[float]]:
+        """``features`` as its plain rows [4][10], to read, not to modify (no copy)."""
+        return self._features
+
+    def updated_wheels(self) -> list[bool]:
+        """``updated`` as its plain list [4], to read, not to modify (no copy)."""
+        return self._updated
+
+    def published_wheels(self) -> list[bool]:
+        """``published`` as its plain list [4], to read, not to modify (no copy)."""
+        return self._published
 
     def get_state(self) -> dict:
         return snapshot(self, self.STATE_FIELDS)
 
     def set_state(self, data: dict) -> None:
         restore(self, self.STATE_FIELDS, data)
-        self._next_quiet_until()
+        self._next_quiet()
 
-    def _next_quiet_until(self) -> None:
-        """Set ``quiet_until`` [s]: a communication step that ends before it holds no grid point not
-        sampled yet (the next one minus a margin); NaN (every comparison False) before the first
-        sample. Derived from ``t0`` and ``sample_index``, so it is not part of the state."""
-        next_grid_point = self.t0 + (self.sample_index + 1) * self.params.sample_time
-        self.quiet_until = next_grid_point - self._quiet_margin
+    def _next_quiet(self) -> None:
+        """Set ``quiet_start`` and ``quiet_end`` [s]: a communication step [t, t + h) with
+        t < quiet_start and t + h < quiet_end samples nothing, neither by :meth:`sample_times` (the
+        next grid point is at least half the grid tolerance beyond the step's end) nor by
+        :meth:`due` at t (it is clear of the grid tolerance and of the rounding to whole
+        nanoseconds before it). NaN (every comparison False) before the first sample. Derived from
+        ``t0`` and ``sample_index``, so not part of the state."""
+        sample_time = self.params.sample_time
+        next_grid_point = self.t0 + (self.sample_index + 1) * sample_time
+        self.quiet_start = next_grid_point - self._quiet_margin
+        self.quiet_end = next_grid_point + 0.5 * _GRID_TOLERANCE * sample_time
 
     def due(self, t: float) -> bool:
         """True if a sample at ``t`` [s] enters the buffers: the first call, or a new grid point."""
@@ -227,7 +250,7 @@ class FeatureExtractor:
     def skip(self) -> None:
         """A call between grid points: nothing enters the buffers and nothing is refreshed."""
         if self.any_updated:
-            self.updated = np.zeros(4, dtype=bool)
+            self._updated = [False] * 4
             self.any_updated = False
 
     def idle(self, t: float) -> bool:
@@ -246,7 +269,7 @@ class FeatureExtractor:
         """
         params = self.params
         if self.any_updated:
-            self.updated = np.zeros(4, dtype=bool)
+            self._updated = [False] * 4
             self.any_updated = False
         if self.t0 != self.t0:  # NaN: first call
             self.t0 = t
@@ -254,12 +277,12 @@ class FeatureExtractor:
         if k <= self.sample_index:
             return False
         self.sample_index = k
-        self._next_quiet_until()
+        self._next_quiet()
         slip = self._push(t, vx, omega, pressure, wheel_ok)
         self._track_braking(t, vx, pressure)
         if self.physics_features:
             self._adapt_radius(vx, slip)
-        if self.braking and max(V_STOP, params.estimate_min_speed) < vx < WINDOW_FRACTION * self.v0:
+        if self.braking and self._window_low < vx < WINDOW_FRACTION * self.v0:
             n = params.buffer_length
             ready = [count >= n for count in self.clean]
             if True in ready:
@@ -293,16 +316,16 @@ class FeatureExtractor:
         if self.physics_features:
             adapted = [s - offset for s, offset in zip(slip, self.slip_offset, strict=True)]
             physics = wheel_friction_features(self.params, mass, dvx, pressure, means[_DOMEGA], adapted)
-        rows = self.features.tolist()
-        for i, row in enumerate(rows):
-            if ready[i]:
-                row[:6] = (self.v0, dvx, slip[i], mass, pressure[i], dp[i])
-                if physics is not None:
-                    row[6:] = physics[i]
-        self.features = np.array(rows)
-        self.updated = np.array(ready)
+        v0, rows = self.v0, self._features
+        self._features = [
+            [v0, dvx, slip[i], mass, pressure[i], dp[i], *(physics[i] if physics else row[6:])]
+            if ready[i]
+            else row
+            for i, row in enumerate(rows)
+        ]
+        self._updated = ready
         self.any_updated = True
-        self.published = self.published | self.updated
+        self._published = [done or now for done, now in zip(self._published, ready, strict=True)]
 
     def _push(self, t: float, vx: float, omega, pressure, wheel_ok) -> list[float]:
         """Buffer one sample; return its slip ratio per wheel [1]."""
@@ -348,7 +371,7 @@ class FeatureExtractor:
             if not self.braking:
                 self.braking = True
                 self.v0 = vx
-                self.published = np.zeros(4, dtype=bool)
+                self._published = [False] * 4
         elif self.braking:
             if self.release_since != self.release_since:
                 self.release_since = t
@@ -421,10 +444,13 @@ def compute_features(
     braking = np.zeros(count, dtype=bool)
     fault_code = np.zeros(count, dtype=np.int64)
     rows = zip(time.tolist(), vx.tolist(), omega.tolist(), pressure.tolist(), mass.tolist(), strict=True)
+    current = extractor.features  # the features change only when a sample refreshes them
     for k, (t, v, w, p, m) in enumerate(rows):
         sample = process_sample(guard, extractor, t, v, w, p, m)
-        features[k] = extractor.features
-        updated[k] = extractor.updated
+        if extractor.any_updated:
+            current = extractor.features
+            updated[k] = extractor.updated
+        features[k] = current
         braking[k] = extractor.braking
         fault_code[k] = sample.fault_code if sample is not None else fault_code[k - 1] if k else 0
     return FeatureTrace(time, features, updated, braking, fault_code)

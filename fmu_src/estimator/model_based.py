@@ -92,7 +92,7 @@ class ModelBasedEstimator(PerWheelEstimator):
         self.utilised_peak = np.zeros(4)  # recent largest utilised friction [1], decaying likewise
         self.utilised = np.zeros(4)  # latest mu_u [1]
 
-    def _update(self, sample: CheckedSample) -> np.ndarray:
+    def _update(self, sample: CheckedSample) -> list[bool]:
         """A new curve at each braking onset; the estimate of the refreshed wheels (module doc).
         In domain: the wheels whose inputs are usable. Backed: the wheels identified in this braking."""
         extractor = self.extractor
@@ -105,8 +105,8 @@ class ModelBasedEstimator(PerWheelEstimator):
         self.was_braking = extractor.braking
         if extractor.any_updated:
             self._estimate(extractor.updated)
-        self.in_domain = np.array(sample.wheel_ok)
-        return self.identified
+        self._in_domain = list(sample.wheel_ok)
+        return self.identified.tolist()
 
     def _estimate(self, refreshed: np.ndarray) -> None:
         features = self.extractor.features

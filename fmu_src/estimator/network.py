@@ -24,6 +24,10 @@ from pathlib import Path
 import numpy as np
 
 HIDDEN = 13
+# One sample (Network.one): each wheel's layer padded to this many entries in a block-diagonal
+# matrix, so that the four wheels' rows meet the same summation pattern in the matrix-vector product
+# and equal wheels with equal inputs give bit-equal estimates.
+_BLOCK = 16
 
 
 def layer_shapes(n_inputs: int) -> dict[str, tuple[int, ...]]:
@@ -85,6 +89,7 @@ class Network:
             # Shared weights: the wheels are the rows of one [4, n] @ [n, m] matmul per layer.
             self._weights = [np.ascontiguousarray(layers[k][0].T) for k in ("W1", "W2", "W3", "W4")]
             self._biases = [layers[k][0] for k in ("b1", "b2", "b3", "b4")]
+        self._one = _OneSample(layers, self.feature_max)
 
     @classmethod
     def load(cls, path: str | Path) -> Network:
@@ -112,6 +117,65 @@ class Network:
             mu = (h @ w4)[..., 0] + b4[0]
         low, high = self.output_range
         return np.minimum(np.maximum(mu, low), high)
+
+    def one(self, features) -> list[float]:
+        """mu_hat [1] of the four wheels for the raw features [4, >= n] (an array or plain rows) of
+        one sample (columns past n are ignored), clipped to ``output_range``, as a list: what :meth:`__call__` gives within a
+        few ulp, in nine numpy calls."""
+        low, high = self.output_range
+        # np.minimum(np.maximum(mu, low), high) as conditional expressions (NaN stays NaN)
+        return [low if mu < low else high if mu > high else mu for mu in self._one(features)]
+
+
+class _OneSample:
+    """Eq. 5 for one sample of the four wheels: block-diagonal layers with the bias as last column.
+
+    Each layer is one matrix-vector product into a preallocated buffer whose last entry stays 1 (the
+    bias input of the next layer), then tanh in place: 4 products, 3 tanh and the normalisation
+    instead of some 15 numpy calls on [4, 13, 1] stacks. The summation order differs from
+    :meth:`Network.__call__` (the bias is summed with the products), so results may differ in the
+    last bits; zero padding adds exact zeros.
+    """
+
+    def __init__(self, layers: dict[str, np.ndarray], feature_max: np.ndarray) -> None:
+        n = feature_max.shape[0]
+        if max(n, HIDDEN) > _BLOCK:
+            raise ValueError(f"{n} features or {HIDDEN} neurons do not fit blocks of {_BLOCK}")
+        self.n = n
+        self.feature_max = feature_max
+        widths = (_BLOCK, _BLOCK, _BLOCK, 1)  # outputs per wheel of layers 1-4
+        self.matrices = []
+        inputs = _BLOCK
+        for index, width in enumerate(widths, start=1):
+            weight = np.broadcast_to(layers[f"W{index}"], (4, *layers[f"W{index}"].shape[1:]))
+            bias = np.broadcast_to(layers[f"b{index}"], (4, layers[f"b{index}"].shape[-1]))
+            matrix = np.zeros((4 * width, 4 * inputs + 1))
+            rows, columns = weight.shape[1:]
+            for wheel in range(4):
+                matrix[wheel * width : wheel * width + rows, wheel * inputs : wheel * inputs + columns] = (
+                    weight[wheel]
+                )
+                matrix[wheel * width : wheel * width + rows, -1] = bias[wheel]
+            self.matrices.append(matrix)
+        # Layer inputs: wheel blocks of _BLOCK entries and a trailing 1; views to write into.
+        self.buffers = [np.zeros(4 * _BLOCK + 1) for _ in range(4)]
+        for buffer in self.buffers:
+            buffer[-1] = 1.0
+        self.features_view = self.buffers[0][:-1].reshape(4, _BLOCK)[:, :n]
+        self.hidden_views = [buffer[:-1] for buffer in self.buffers[1:]]
+        self.output = np.zeros(4)
+
+    def __call__(self, features) -> list[float]:
+        n = self.n
+        if len(features[0]) != n:
+            features = [row[:n] for row in features]
+        np.divide(features, self.feature_max, out=self.features_view)
+        buffers, matrices = self.buffers, self.matrices
+        for layer, hidden in enumerate(self.hidden_views):
+            np.dot(matrices[layer], buffers[layer], out=hidden)
+            np.tanh(hidden, out=hidden)
+        np.dot(matrices[3], buffers[3], out=self.output)
+        return self.output.tolist()
 
 
 def save_weights(path: str | Path, arrays: dict[str, np.ndarray]) -> bytes:

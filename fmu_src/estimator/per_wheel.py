@@ -11,6 +11,11 @@ A subclass says only how a sample refreshes the estimates (:meth:`PerWheelEstima
   is ``in_domain``; False outside braking;
 - a change of the fault code queues one ``(level, text)`` message (inputs.fault_message), at most
   ``MAX_QUEUED_MESSAGES`` between two :meth:`pop_messages`.
+
+The per-wheel outputs live in plain Python lists (``_mu_hat``, ...): a grid sample updates four
+values, and numpy's call overhead on 4-element arrays cost more than the work. They read as numpy
+arrays (:class:`~.state.ListArray`, a new array per read) and :meth:`PerWheelEstimator.wheel_values` gives
+the list itself to the FMU, which publishes the values as they are.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import numpy as np
 from .features import FeatureExtractor, process_sample
 from .inputs import MAX_QUEUED_MESSAGES, CheckedSample, InputGuard, fault_message
 from .road_class import UNKNOWN
-from .state import restore, snapshot
+from .state import ListArray, restore, snapshot
 
 
 class PerWheelEstimator:
@@ -29,22 +34,33 @@ class PerWheelEstimator:
 
     OUTPUT_FIELDS = ("mu_hat", "estimated", "road_class", "valid", "in_domain", "fault_code")
     STATE_FIELDS = OUTPUT_FIELDS  # a subclass puts its own evolving fields in front
+    mu_hat = ListArray(float)  # [1]
+    estimated = ListArray(bool)
+    road_class = ListArray(np.int64)  # road_class.py codes
+    valid = ListArray(bool)
+    in_domain = ListArray(bool)
 
     def __init__(self, params, physics_features: bool = True) -> None:
         """``physics_features``: the extractor also computes input set 7's (features.py)."""
         self.params = params
         self.guard = InputGuard(params.input_limits())
         self.extractor = FeatureExtractor(params.feature_params(), physics_features=physics_features)
-        self.mu_hat = np.full(4, float(params.mu_default))
-        self.estimated = np.zeros(4, dtype=bool)
-        self.road_class = np.full(4, UNKNOWN, dtype=np.int64)
-        self.valid = np.zeros(4, dtype=bool)
-        self.in_domain = np.ones(4, dtype=bool)
+        self._mu_hat = [float(params.mu_default)] * 4
+        self._estimated = [False] * 4
+        self._road_class = [UNKNOWN] * 4
+        self._valid = [False] * 4
+        self._in_domain = [True] * 4
         self.fault_code = 0
         self.messages: list[tuple[str, str]] = []
         self._sample_time = float(params.sample_time)  # s, the longest step between_grid_points passes
+        self._buffer_length = int(params.buffer_length)
 
-    def _update(self, sample: CheckedSample) -> np.ndarray:
+    def wheel_values(self, name: str) -> list:
+        """The per-wheel output ``name`` (one of OUTPUT_FIELDS but fault_code) as its plain list, in
+        wheel order; the list itself, to read, not to modify."""
+        return getattr(self, "_" + name)
+
+    def _update(self, sample: CheckedSample) -> list[bool]:
         """Refresh the estimates and ``in_domain`` from a sample on the grid (the extractor has
         processed it); return per wheel whether its estimate is backed by the current braking."""
         raise NotImplementedError
@@ -52,11 +68,12 @@ class PerWheelEstimator:
     def between_grid_points(self, t: float, h: float) -> bool:
         """True if the communication step [t, t + h) [s] holds no point of the sample grid not
         sampled yet, after doing all that such a step does (the refresh flags clear; the outputs,
-        the state and the fault code stay): the cheap path of nine in ten steps at 1 ms, two
-        comparisons. False (nothing done) if the step may hold one, or is longer than a sample period.
+        the state and the fault code stay): the cheap path of nine in ten steps at 1 ms, three
+        comparisons (features.FeatureExtractor._next_quiet). False (nothing done) if the step may
+        hold one, or is longer than a sample period.
         """
         extractor = self.extractor
-        if t + h < extractor.quiet_until and h <= self._sample_time:
+        if t < extractor.quiet_start and t + h < extractor.quiet_end and h <= self._sample_time:
             if extractor.any_updated:
                 extractor.skip()
             return True
@@ -73,11 +90,15 @@ class PerWheelEstimator:
             return self.fault_code
         backed = self._update(sample)
         if extractor.braking:
-            n = extractor.params.buffer_length
-            usable = [ok and count >= n for ok, count in zip(sample.wheel_ok, extractor.clean, strict=True)]
-            self.valid = backed & np.array(usable) & self.in_domain
+            n = self._buffer_length
+            self._valid = [
+                b and ok and count >= n and inside  # Python bools: the result is one
+                for b, ok, count, inside in zip(
+                    backed, sample.wheel_ok, extractor.clean, self._in_domain, strict=True
+                )
+            ]
         else:
-            self.valid = np.zeros(4, dtype=bool)
+            self._valid = [False] * 4
         if sample.fault_code != self.fault_code:
             self._report(t, sample.fault_code, sample.problems)
         return sample.fault_code

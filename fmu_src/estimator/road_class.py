@@ -17,14 +17,22 @@ code  class      estimate
 
 from __future__ import annotations
 
+from bisect import bisect_right
+
 import numpy as np
 
 UNKNOWN, ICE, SNOW, WET, ASPHALT = 0, 1, 2, 3, 4
 CLASS_NAMES = {UNKNOWN: "unknown", ICE: "ice", SNOW: "snow", WET: "wet", ASPHALT: "asphalt"}
 # Lower mu bound of classes 2, 3 and 4.
 BOUNDARIES = np.array([0.2, 0.5, 0.8])
+_BOUNDARY_LIST = BOUNDARIES.tolist()
 
 
 def road_class(mu: np.ndarray) -> np.ndarray:
     """Class code (1-4) of each estimate in ``mu`` [1]."""
     return np.searchsorted(BOUNDARIES, np.asarray(mu, dtype=float), side="right") + ICE
+
+
+def road_class_of(mu: float) -> int:
+    """Class code (1-4) of one estimate ``mu`` [1], as :func:`road_class` gives it (NaN: asphalt)."""
+    return bisect_right(_BOUNDARY_LIST, mu) + ICE

@@ -12,6 +12,29 @@ from typing import Any
 import numpy as np
 
 
+class ListArray:
+    """An attribute kept as a plain (nested) list in ``_<name>``, read and set as a numpy array of
+    ``dtype`` (a new array per read).
+
+    The per-sample code updates the list, cheaper than numpy's calls on 4-element arrays; the code
+    that reads the attribute, and :func:`snapshot` / :func:`restore`, see the array.
+    """
+
+    def __init__(self, dtype: type) -> None:
+        self.dtype = dtype
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.slot = "_" + name
+
+    def __get__(self, obj: object, objtype: type | None = None) -> Any:
+        if obj is None:
+            return self
+        return np.array(getattr(obj, self.slot), dtype=self.dtype)
+
+    def __set__(self, obj: object, value: Any) -> None:
+        setattr(obj, self.slot, np.asarray(value, dtype=self.dtype).tolist())
+
+
 def snapshot(obj: object, fields: Iterable[str]) -> dict[str, Any]:
     """Copy ``obj``'s ``fields`` into a dict of plain Python values."""
     data: dict[str, Any] = {}

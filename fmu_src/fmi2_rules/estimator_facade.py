@@ -50,7 +50,7 @@ def output_values(estimator):
     """The estimator's outputs in OUTPUT_NAMES order as plain Python values (float, bool, int)."""
     values = []
     for _, attribute in WHEEL_OUTPUTS:
-        values += getattr(estimator, attribute).tolist()
+        values += estimator.wheel_values(attribute)
     code = estimator.fault_code
     values += (estimator.extractor.braking, code != 0, code)
     return values
