@@ -124,6 +124,14 @@ class InputGuard:
         # Per wheel: time since which the stuck-at-zero condition holds (NaN: it does not).
         self.suspect_since = [math.nan] * 4
         self.stuck = [False] * 4
+        lim = self.limits
+        # The bounds of _plausible; its chained comparisons reject NaN, but not an infinity when a
+        # maximum is infinite, so then every sample takes the per-signal checks.
+        self._speed_bounds = (-lim.speed_tolerance, lim.speed_max)  # m/s
+        self._pressure_bounds = (-lim.pressure_tolerance, lim.pressure_max)  # bar
+        self._all_maxima_finite = all(
+            math.isfinite(v) for v in (lim.speed_max, lim.pressure_max, lim.mass_max, lim.wheel_radius)
+        )
 
     def get_state(self) -> dict:
         return snapshot(self, self.STATE_FIELDS)
@@ -135,6 +143,42 @@ class InputGuard:
         self, t: float, vx: float, omega: list[float], pressure: list[float], mass: float
     ) -> CheckedSample:
         """Check one raw sample taken at time ``t`` [s]; vx [m/s], omega [rad/s], pressure [bar], mass [kg]."""
+        if self._all_maxima_finite and self._plausible(vx, omega, pressure, mass):
+            return self._accept(vx, omega, pressure, mass)
+        return self._check_each(t, vx, omega, pressure, mass)
+
+    def _plausible(self, vx: float, omega: list[float], pressure: list[float], mass: float) -> bool:
+        """True if every signal passes its check and no wheel speed is at zero (so no wheel is, or
+        becomes, stuck): the common case, judged in one pass without the per-signal calls. The same
+        comparisons as :func:`_range_fault` (a NaN fails them); an infinity fails them too because
+        the maxima are finite (checked by the caller)."""
+        low, high = self._speed_bounds
+        lim = self.limits
+        if not (low <= vx <= high and 0.0 < mass <= lim.mass_max):
+            return False
+        radius, zero = lim.wheel_radius, lim.stuck_omega
+        for w in omega:
+            if not (low <= w * radius <= high and abs(w) > zero):
+                return False
+        low, high = self._pressure_bounds
+        for p in pressure:
+            if not low <= p <= high:
+                return False
+        return True
+
+    def _accept(self, vx: float, omega: list[float], pressure: list[float], mass: float) -> CheckedSample:
+        """The sample :meth:`_check_each` gives for a :meth:`_plausible` one: every value accepted, no
+        wheel at zero speed (so none stuck or suspected of it), no fault."""
+        self.last_vx, self.last_mass = vx, mass
+        self.last_omega, self.last_pressure = list(omega), list(pressure)
+        self.suspect_since = [math.nan] * 4
+        self.stuck = [False] * 4
+        return CheckedSample(vx, list(omega), list(pressure), mass, [True] * 4, 0, [])
+
+    def _check_each(
+        self, t: float, vx: float, omega: list[float], pressure: list[float], mass: float
+    ) -> CheckedSample:
+        """:meth:`check` signal by signal, with the faults' bits and wording."""
         problems: list[str] = []
         vx, code = self._vehicle_speed(vx, problems)
         mass, mass_code = self._mass(mass, problems)
