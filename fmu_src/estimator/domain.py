@@ -28,6 +28,7 @@ from .calibration import CALIBRATION_NAMES, CALIBRATION_UNITS
 from .features import FEATURE_NAMES
 
 MASS_INDEX = FEATURE_NAMES.index("mass")
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 DOMAIN_ARRAYS = ("domain_min", "domain_max", "calibration_min", "calibration_max")
 
 
@@ -90,7 +91,7 @@ class Domain:
         mass_ok = low[MASS_INDEX] <= mass <= high[MASS_INDEX]
         result = [mass_ok] * 4
         if mass_ok:
-            for wheel, (row, done) in enumerate(zip(rows, estimated, strict=True)):
+            for wheel, (row, done) in enumerate(zip(rows, estimated)):
                 if done:  # map stops after the n features the ranges cover
                     result[wheel] = all(map(le, low, row)) and all(map(le, row, high))
         return result

@@ -32,6 +32,7 @@ from .network import WEIGHTS_DIR, Network, weights_path
 from .per_wheel import PerWheelEstimator
 from .road_class import UNKNOWN, road_class_of
 
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 INPUT_SETS = tuple(INPUT_SET_FEATURES)  # 4, 5, 6: the paper's; 7: with the physics features
 
 
@@ -131,12 +132,10 @@ class FrictionEstimator(PerWheelEstimator):
         if extractor.any_updated:
             refreshed = extractor.updated_wheels()
             mu = self.network.one(extractor.feature_rows())
-            self._mu_hat = [
-                new if r else old for new, old, r in zip(mu, self._mu_hat, refreshed, strict=True)
-            ]
-            self._estimated = [e or r for e, r in zip(self._estimated, refreshed, strict=True)]
+            self._mu_hat = [new if r else old for new, old, r in zip(mu, self._mu_hat, refreshed)]
+            self._estimated = [e or r for e, r in zip(self._estimated, refreshed)]
             self._road_class = [
-                road_class_of(m) if e else UNKNOWN for m, e in zip(self._mu_hat, self._estimated, strict=True)
+                road_class_of(m) if e else UNKNOWN for m, e in zip(self._mu_hat, self._estimated)
             ]
             self._domain_mass = None
         if sample.mass != self._domain_mass:

@@ -79,6 +79,7 @@ WINDOW_FRACTION = 0.99  # eq. 1-4: features only below 0.99 V0
 # angular acceleration per wheel.
 _DVX, _SLIP, _P, _DP, _DOMEGA = 0, slice(1, 5), slice(5, 9), slice(9, 13), slice(13, 17)
 BUFFER_COLUMNS = 17
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 _GRID_TOLERANCE = 1e-6  # fraction of a sample period: absorbs rounding of the caller's time
 # How far ``quiet_start`` stays before the next grid point: this fraction of a sample period (wider
 # than the grid tolerance) and at least _QUIET_MIN [s] (beyond sample_clock's rounding to 1 ns).
@@ -177,6 +178,7 @@ class FeatureExtractor:
         self.prev_omega = [0.0] * 4
         self.prev_ok = [False] * 4
         self.buffer = np.zeros((n, BUFFER_COLUMNS))
+        self._dvx_column = [0.0] * n  # the buffer's dVx column as plain floats (_adapt_radius sums it)
         self.head = 0
         self.clean = [0] * 4
         self.braking = False
@@ -210,6 +212,7 @@ class FeatureExtractor:
 
     def set_state(self, data: dict) -> None:
         restore(self, self.STATE_FIELDS, data)
+        self._dvx_column = self.buffer[:, _DVX].tolist()
         self._next_quiet()
 
     def _next_quiet(self) -> None:
@@ -295,7 +298,7 @@ class FeatureExtractor:
             return
         n = self.params.buffer_length
         total = 0.0  # the buffer's mean dVx, summed in row order as the C twin does
-        for value in self.buffer[:, _DVX].tolist():
+        for value in self._dvx_column:
             total += value
         if free_rolling.steady(total / n):
             full = [count >= n for count in self.clean]  # dVx is a mean of real samples only then
@@ -309,12 +312,14 @@ class FeatureExtractor:
         Plain Python on the 4 x 9 values and one array at the end: numpy's masked assignments cost
         more than the arithmetic here. The physics features are computed only if wanted.
         """
-        # ndarray.mean is this sum divided by the count, without its Python-level wrapper.
-        means = (np.add.reduce(self.buffer, axis=0) / self.params.buffer_length).tolist()
+        # ndarray.mean is this sum divided by the count, without its Python-level wrapper; the
+        # division in Python is the same IEEE division, one numpy call less.
+        n = self.params.buffer_length
+        means = [total / n for total in np.add.reduce(self.buffer, axis=0).tolist()]
         dvx, slip, pressure, dp = means[_DVX], means[_SLIP], means[_P], means[_DP]
         physics = None
         if self.physics_features:
-            adapted = [s - offset for s, offset in zip(slip, self.slip_offset, strict=True)]
+            adapted = [s - offset for s, offset in zip(slip, self.slip_offset)]
             physics = wheel_friction_features(self.params, mass, dvx, pressure, means[_DOMEGA], adapted)
         v0, rows = self.v0, self._features
         self._features = [
@@ -325,7 +330,7 @@ class FeatureExtractor:
         ]
         self._updated = ready
         self.any_updated = True
-        self._published = [done or now for done, now in zip(self._published, ready, strict=True)]
+        self._published = [done or now for done, now in zip(self._published, ready)]
 
     def _push(self, t: float, vx: float, omega, pressure, wheel_ok) -> list[float]:
         """Buffer one sample; return its slip ratio per wheel [1]."""
@@ -345,11 +350,12 @@ class FeatureExtractor:
         omega = list(map(float, omega))
         if has_prev:
             dvx = (vx - self.prev_vx) / dt
-            dp = [(p - q) / dt for p, q in zip(pressure, self.prev_p, strict=True)]
-            domega = [(w - q) / dt for w, q in zip(omega, self.prev_omega, strict=True)]
+            dp = [(p - q) / dt for p, q in zip(pressure, self.prev_p)]
+            domega = [(w - q) / dt for w, q in zip(omega, self.prev_omega)]
         else:
             dvx, dp, domega = 0.0, [0.0] * 4, [0.0] * 4
         self.buffer[self.head] = [dvx, *slip, *pressure, *dp, *domega]
+        self._dvx_column[self.head] = dvx
         n = params.buffer_length
         self.head = (self.head + 1) % n
         # An entry is usable if this sample and (for the gradients) the previous one are.
@@ -357,7 +363,7 @@ class FeatureExtractor:
         if has_prev:
             self.clean = [
                 (count + 1 if count < n else n) if now and before else 0
-                for count, now, before in zip(self.clean, ok, self.prev_ok, strict=True)
+                for count, now, before in zip(self.clean, ok, self.prev_ok)
             ]
         else:
             self.clean = [0] * 4

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 AVERAGE_TIME = 2.0  # s, memory of the free-rolling slip (samples: AVERAGE_TIME / sample_time)
 MIN_SPEED = 5.0  # m/s, slower samples do not adapt (wheel-speed resolution)
 MAX_ACCEL = 1.0  # m/s2, |dVx| above this does not adapt (drive or drag slip)
@@ -41,7 +42,7 @@ def adapt(
     ``memory`` from :func:`samples`. Plain Python on four numbers (cheaper than numpy here).
     """
     new_offset, new_count = [], []
-    for mean, n, s, ok in zip(offset, count, slip, usable, strict=True):
+    for mean, n, s, ok in zip(offset, count, slip, usable):
         if ok:
             n = n + 1 if n < memory else memory
             mean = mean + (s - mean) / n

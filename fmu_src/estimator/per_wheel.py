@@ -28,6 +28,7 @@ from .road_class import UNKNOWN
 from .state import ListArray, restore, snapshot
 
 
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 class PerWheelEstimator:
     """Raw signals in; per wheel ``mu_hat``, ``estimated``, ``road_class``, ``valid``, ``in_domain``
     and the ``fault_code`` out. ``params`` is an :class:`~.estimator.EstimatorParams`."""
@@ -93,9 +94,7 @@ class PerWheelEstimator:
             n = self._buffer_length
             self._valid = [
                 b and ok and count >= n and inside  # Python bools: the result is one
-                for b, ok, count, inside in zip(
-                    backed, sample.wheel_ok, extractor.clean, self._in_domain, strict=True
-                )
+                for b, ok, count, inside in zip(backed, sample.wheel_ok, extractor.clean, self._in_domain)
             ]
         else:
             self._valid = [False] * 4
