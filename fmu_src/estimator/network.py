@@ -131,10 +131,11 @@ class _OneSample:
     """Eq. 5 for one sample of the four wheels: block-diagonal layers with the bias as last column.
 
     Each layer is one matrix-vector product into a preallocated buffer whose last entry stays 1 (the
-    bias input of the next layer), then tanh in place: 4 products, 3 tanh and the normalisation
-    instead of some 15 numpy calls on [4, 13, 1] stacks. The summation order differs from
-    :meth:`Network.__call__` (the bias is summed with the products), so results may differ in the
-    last bits; zero padding adds exact zeros.
+    bias input of the next layer), then tanh in place; the normalisation is folded into the first
+    layer's weights (W1 / feature_max), so the raw features are copied in as they are: 1 copy, 4
+    products and 3 tanh instead of some 15 numpy calls on [4, 13, 1] stacks. The rounding differs
+    from :meth:`Network.__call__` (the bias is summed with the products, the maxima divide the
+    weights), so results may differ in the last bits; zero padding adds exact zeros.
     """
 
     def __init__(self, layers: dict[str, np.ndarray], feature_max: np.ndarray) -> None:
@@ -142,12 +143,13 @@ class _OneSample:
         if max(n, HIDDEN) > _BLOCK:
             raise ValueError(f"{n} features or {HIDDEN} neurons do not fit blocks of {_BLOCK}")
         self.n = n
-        self.feature_max = feature_max
         widths = (_BLOCK, _BLOCK, _BLOCK, 1)  # outputs per wheel of layers 1-4
         self.matrices = []
         inputs = _BLOCK
         for index, width in enumerate(widths, start=1):
             weight = np.broadcast_to(layers[f"W{index}"], (4, *layers[f"W{index}"].shape[1:]))
+            if index == 1:
+                weight = weight / feature_max  # x / max enters as x, its weight divided instead
             bias = np.broadcast_to(layers[f"b{index}"], (4, layers[f"b{index}"].shape[-1]))
             matrix = np.zeros((4 * width, 4 * inputs + 1))
             rows, columns = weight.shape[1:]
@@ -169,12 +171,12 @@ class _OneSample:
         n = self.n
         if len(features[0]) != n:
             features = [row[:n] for row in features]
-        np.divide(features, self.feature_max, out=self.features_view)
+        self.features_view[...] = features
         buffers, matrices = self.buffers, self.matrices
         for layer, hidden in enumerate(self.hidden_views):
-            np.dot(matrices[layer], buffers[layer], out=hidden)
+            matrices[layer].dot(buffers[layer], hidden)
             np.tanh(hidden, out=hidden)
-        np.dot(matrices[3], buffers[3], out=self.output)
+        matrices[3].dot(buffers[3], self.output)
         return self.output.tolist()
 
 
