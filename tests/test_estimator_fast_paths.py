@@ -1,0 +1,168 @@
+"""The estimator's fast paths (issue 13) give what the general paths give, value for value.
+
+- a communication step between sample-grid points (``between_grid_points``) leaves the estimator as
+  the full ``advance`` leaves it, at any step pattern;
+- a plausible sample judged in one pass (``InputGuard._accept``) is the sample the per-signal checks
+  give, with the same guard state after it;
+- eq. 5 for one sample (``Network.one``) agrees with the batched network within a few ulp, and equal
+  inputs of an axle's wheels give equal estimates;
+- ``road_class_of`` is ``road_class`` for one value.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from estimator_traces import braking, cycles
+
+from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams, FrictionEstimator
+from roadmu.estimator.features import INPUT_SET_FEATURES
+from roadmu.estimator.inputs import InputGuard
+from roadmu.estimator.network import Network, weights_path
+from roadmu.estimator.road_class import BOUNDARIES, road_class, road_class_of
+
+
+def _full_path_only(estimator: FrictionEstimator) -> FrictionEstimator:
+    """``estimator`` with the quiet path switched off: every step takes advance's general path."""
+    estimator.between_grid_points = lambda t, h: False
+    return estimator
+
+
+def _state(estimator: FrictionEstimator) -> str:
+    return json.dumps(estimator.get_state(), sort_keys=True)
+
+
+@pytest.mark.parametrize("pattern_ms", [(1.0,), (0.5,), (7.0,), (1.0, 7.0, 3.0, 0.5), (10.0,)])
+def test_a_quiet_step_leaves_the_estimator_as_the_full_path_does(pattern_ms):
+    trace = cycles(step=5e-4)
+    fast, full = FrictionEstimator(), _full_path_only(FrictionEstimator())
+    t, k, index, quiet = 0.0, 0, 0, 0
+    end = trace.time[-1] - 0.02
+    while t < end:
+        h = pattern_ms[index % len(pattern_ms)] * 1e-3
+        k = int(round(t / 5e-4))
+        _, vx, omega, pressure, mass = trace.row(k)
+        quiet += fast.between_grid_points(t, h)
+        assert fast.advance(t, h, vx, omega, pressure, mass) == full.advance(t, h, vx, omega, pressure, mass)
+        assert _state(fast) == _state(full), f"state differs after the step at t = {t}"
+        assert fast.messages == full.messages
+        t += h
+        index += 1
+    if pattern_ms != (10.0,):
+        assert quiet > 0  # the quiet path was taken
+
+
+def test_a_quiet_step_clears_the_refresh_flags():
+    trace = braking(decel=6.0, pressure_rate=300.0, pressure_max=90.0)
+    estimator = FrictionEstimator()
+    for k in range(len(trace.time)):
+        estimator.step(*trace.row(k))
+        if estimator.extractor.any_updated:
+            break
+    t = trace.time[k]
+    assert estimator.between_grid_points(t + 1e-3, 1e-3)
+    assert not estimator.extractor.any_updated and not estimator.extractor.updated.any()
+
+
+def test_a_step_reaching_the_next_grid_point_within_the_tolerance_is_not_quiet():
+    estimator = FrictionEstimator()
+    estimator.advance(0.0, 1e-3, 20.0, [60.0] * 4, [0.0] * 4, 1500.0)
+    assert estimator.between_grid_points(0.009, 1e-3)  # ends on the grid point: samples nothing
+    assert not estimator.between_grid_points(0.009, 1.1e-3)  # holds it
+    assert not estimator.between_grid_points(0.01 - 1e-9, 1e-9)  # starts within the tolerance
+    assert not estimator.between_grid_points(0.0, 0.011)  # longer than a sample period
+
+
+def _plausible_samples(rng: np.random.Generator, count: int):
+    for _ in range(count):
+        vx = float(rng.uniform(-0.4, 60.0))
+        omega = rng.uniform(-1.0, 1.2 * max(vx, 1.0) / 0.334, 4).tolist()
+        pressure = rng.uniform(-1.9, 299.0, 4).tolist()
+        yield vx, omega, pressure, float(rng.uniform(800.0, 4000.0))
+
+
+def test_a_plausible_sample_is_accepted_as_the_per_signal_checks_accept_it():
+    rng = np.random.default_rng(13)
+    fast, slow = InputGuard(), InputGuard()
+    slow._plausible = lambda *args: False  # always the per-signal checks
+    taken = 0
+    for k, (vx, omega, pressure, mass) in enumerate(_plausible_samples(rng, 3000)):
+        if k % 50 == 0:  # now and then a wheel at zero speed, braked or not: may become stuck
+            omega[k % 4] = 0.0
+            pressure[k % 4] = 0.0 if k % 100 else 10.0
+        taken += fast._all_maxima_finite and fast._plausible(vx, omega, pressure, mass)
+        t = 0.01 * k
+        assert fast.check(t, vx, omega, pressure, mass) == slow.check(t, vx, omega, pressure, mass)
+        assert json.dumps(fast.get_state()) == json.dumps(slow.get_state())  # NaN-safe comparison
+    assert taken > 2500
+
+
+@pytest.mark.parametrize(
+    "vx, omega, pressure, mass",
+    [
+        (math.nan, [60.0] * 4, [0.0] * 4, 1500.0),
+        (20.0, [60.0, math.inf, 60.0, 60.0], [0.0] * 4, 1500.0),
+        (20.0, [60.0] * 4, [0.0, 0.0, -math.inf, 0.0], 1500.0),
+        (20.0, [60.0] * 4, [0.0] * 4, math.inf),
+        (-0.6, [60.0] * 4, [0.0] * 4, 1500.0),
+        (20.0, [60.0] * 4, [0.0, 300.5, 0.0, 0.0], 1500.0),
+    ],
+)
+def test_an_implausible_sample_takes_the_per_signal_checks(vx, omega, pressure, mass):
+    guard = InputGuard()
+    assert not guard._plausible(vx, omega, pressure, mass)
+    assert guard.check(0.0, vx, omega, pressure, mass).fault_code != 0
+
+
+@pytest.mark.parametrize("input_set", INPUT_SETS)
+def test_one_sample_network_agrees_with_the_batched_one(input_set):
+    network = Network.load(weights_path(input_set))
+    n = INPUT_SET_FEATURES[input_set]
+    rng = np.random.default_rng(input_set)
+    for _ in range(200):
+        features = rng.uniform(-0.2, 1.2, (4, 10)) * np.concatenate([network.feature_max, np.ones(10 - n)])
+        expected = network(features[:, :n])
+        np.testing.assert_allclose(network.one(features.tolist()), expected, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(network.one(features), expected, rtol=0, atol=1e-14)
+        same = np.repeat(features[:1], 4, axis=0)
+        mu = network.one(same)
+        if network.per_wheel:  # the shipped weights: one network per axle
+            assert mu[0] == mu[1] and mu[2] == mu[3]
+        else:
+            assert mu[0] == mu[1] == mu[2] == mu[3]
+
+
+@pytest.mark.parametrize("shift", [100.0, -100.0])
+def test_one_sample_network_clips_to_the_files_range(shift):
+    with np.load(weights_path(7)) as data:
+        arrays = {name: data[name] for name in data.files}
+    arrays["b4"] = arrays["b4"] + shift
+    network = Network(arrays)
+    features = np.ones((4, 10))
+    assert (
+        network.one(features)
+        == network(features).tolist()
+        == [network.output_range[0 if shift < 0 else 1]] * 4
+    )
+
+
+def test_road_class_of_one_value_is_road_class():
+    values = [-1.0, 0.0, math.nan, 2.0, *BOUNDARIES.tolist()]
+    values += [np.nextafter(b, -1.0) for b in BOUNDARIES] + [np.nextafter(b, 2.0) for b in BOUNDARIES]
+    for mu in values:
+        assert road_class_of(float(mu)) == int(road_class(np.array([mu]))[0])
+
+
+def test_outputs_read_as_arrays_and_restore_from_a_state():
+    estimator = FrictionEstimator(EstimatorParams(input_set=6))
+    assert estimator.mu_hat.dtype == float and estimator.road_class.dtype == np.int64
+    assert estimator.valid.dtype == bool and estimator.mu_hat.shape == (4,)
+    estimator.mu_hat = [0.1, 0.2, 0.3, 0.4]
+    assert estimator.wheel_values("mu_hat") == [0.1, 0.2, 0.3, 0.4]
+    state = estimator.get_state()
+    other = FrictionEstimator(EstimatorParams(input_set=6))
+    other.set_state(json.loads(json.dumps(state)))
+    assert _state(other) == _state(estimator)
