@@ -6,7 +6,8 @@
   give, with the same guard state after it;
 - eq. 5 for one sample (``Network.one``) agrees with the batched network within a few ulp, and equal
   inputs of an axle's wheels give equal estimates;
-- ``road_class_of`` is ``road_class`` for one value.
+- ``road_class_of`` is ``road_class`` for one value, and the domain check of four wheels at once the
+  per-wheel one.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numpy as np
 import pytest
 from estimator_traces import braking, cycles
 
+from roadmu.estimator.domain import MASS_INDEX, Domain
 from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams, FrictionEstimator
 from roadmu.estimator.features import INPUT_SET_FEATURES
 from roadmu.estimator.inputs import InputGuard
@@ -166,3 +168,25 @@ def test_outputs_read_as_arrays_and_restore_from_a_state():
     other = FrictionEstimator(EstimatorParams(input_set=6))
     other.set_state(json.loads(json.dumps(state)))
     assert _state(other) == _state(estimator)
+
+
+@pytest.mark.parametrize("input_set", [6, 7])
+def test_the_domain_check_of_four_wheels_at_once_is_the_per_wheel_one(input_set):
+    domain = Domain.load(weights_path(input_set), INPUT_SET_FEATURES[input_set])
+    per_wheel = Domain.load(weights_path(input_set), INPUT_SET_FEATURES[input_set])
+    object.__setattr__(per_wheel, "_all_inside", lambda rows, estimated: False)
+    low, high = np.array(domain.feature_min), np.array(domain.feature_max)
+    n = len(low)
+    rng = np.random.default_rng(input_set)
+    inside = 0
+    for k in range(2000):
+        rows = low + (high - low) * rng.uniform(-0.02, 1.02 if k % 3 else 1.0, (4, n))
+        if k % 7 == 0:
+            rows[:, : min(2, n)] = high[: min(2, n)]  # on the bounds: inside
+        rows = np.concatenate([rows, np.zeros((4, 10 - n))], axis=1).tolist()
+        estimated = [bool(v) for v in rng.random(4) < (0.95 if k % 2 else 1.0)]
+        mass = float(rng.uniform(low[MASS_INDEX] - 50.0, high[MASS_INDEX] + 50.0))
+        flags = domain.in_domain_flags(rows, mass, estimated)
+        assert flags == per_wheel.in_domain_flags(rows, mass, estimated)
+        inside += all(flags)
+    assert 100 < inside < 2000

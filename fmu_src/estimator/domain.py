@@ -89,9 +89,20 @@ class Domain:
         plain Python on the values, faster than numpy scalars at this size."""
         low, high = self.feature_min, self.feature_max
         mass_ok = low[MASS_INDEX] <= mass <= high[MASS_INDEX]
+        if mass_ok and self._all_inside(rows, estimated):  # the common case: two passes, not eight
+            return [True] * 4
         result = [mass_ok] * 4
         if mass_ok:
             for wheel, (row, done) in enumerate(zip(rows, estimated)):
                 if done:  # map stops after the n features the ranges cover
                     result[wheel] = all(map(le, low, row)) and all(map(le, row, high))
         return result
+
+    def _all_inside(self, rows: list[list[float]], estimated: list[bool]) -> bool:
+        """True if every wheel is ``estimated`` and the first n features of all four ``rows`` lie inside
+        the ranges, judged over the rows joined (False says nothing about a single wheel)."""
+        if not all(estimated):
+            return False
+        n = len(self.feature_min)
+        joined = rows[0][:n] + rows[1][:n] + rows[2][:n] + rows[3][:n]
+        return all(map(le, self.feature_min * 4, joined)) and all(map(le, joined, self.feature_max * 4))
