@@ -28,6 +28,7 @@ from .calibration import CALIBRATION_NAMES, CALIBRATION_UNITS
 from .features import FEATURE_NAMES
 
 MASS_INDEX = FEATURE_NAMES.index("mass")
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 DOMAIN_ARRAYS = ("domain_min", "domain_max", "calibration_min", "calibration_max")
 
 
@@ -81,11 +82,27 @@ class Domain:
     def in_domain(self, features: np.ndarray, mass: float, estimated: np.ndarray) -> np.ndarray:
         """[4] bool: the present ``mass`` [kg] and, for wheels already ``estimated``, their current
         ``features`` [4, >= n] (feature units) lie inside the ranges."""
+        return np.array(self.in_domain_flags(np.asarray(features).tolist(), mass, list(estimated)))
+
+    def in_domain_flags(self, rows: list[list[float]], mass: float, estimated: list[bool]) -> list[bool]:
+        """:meth:`in_domain` on plain lists: the feature ``rows`` [4][>= n] and ``estimated`` [4];
+        plain Python on the values, faster than numpy scalars at this size."""
         low, high = self.feature_min, self.feature_max
         mass_ok = low[MASS_INDEX] <= mass <= high[MASS_INDEX]
+        if mass_ok and self._all_inside(rows, estimated):  # the common case: two passes, not eight
+            return [True] * 4
         result = [mass_ok] * 4
-        if mass_ok:  # plain Python on the values: faster than numpy scalars at this size
-            for wheel, (row, done) in enumerate(zip(features.tolist(), estimated.tolist(), strict=True)):
+        if mass_ok:
+            for wheel, (row, done) in enumerate(zip(rows, estimated)):
                 if done:  # map stops after the n features the ranges cover
                     result[wheel] = all(map(le, low, row)) and all(map(le, row, high))
-        return np.array(result)
+        return result
+
+    def _all_inside(self, rows: list[list[float]], estimated: list[bool]) -> bool:
+        """True if every wheel is ``estimated`` and the first n features of all four ``rows`` lie inside
+        the ranges, judged over the rows joined (False says nothing about a single wheel)."""
+        if not all(estimated):
+            return False
+        n = len(self.feature_min)
+        joined = rows[0][:n] + rows[1][:n] + rows[2][:n] + rows[3][:n]
+        return all(map(le, self.feature_min * 4, joined)) and all(map(le, joined, self.feature_max * 4))

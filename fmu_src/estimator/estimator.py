@@ -25,21 +25,19 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from .calibration import CALIBRATION_NAMES, PAPER_CAR
 from .domain import Domain
 from .features import FEATURE_NAMES, INPUT_SET_FEATURES, PAPER_FEATURE_NAMES, FeatureParams
 from .inputs import CheckedSample, InputLimits
 from .network import WEIGHTS_DIR, Network, weights_path
 from .per_wheel import PerWheelEstimator
-from .road_class import UNKNOWN, road_class
+from .road_class import UNKNOWN, road_class_of
 from .road_memory import STATE_FIELDS as MEMORY_FIELDS
 from .road_memory import RoadMemory
 from .state import restore, snapshot
 
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 INPUT_SETS = tuple(INPUT_SET_FEATURES)  # 4, 5, 6: the paper's; 7: with the physics features
-_EARLY = 1e-5  # fraction of a sample period: advance's shortcut stays clear of the grid tolerance
 
 
 @dataclass(frozen=True)
@@ -122,7 +120,7 @@ class FrictionEstimator(PerWheelEstimator):
         # Input set 7's physics features and road memory only where the network reads them.
         physics = self.n_features > len(PAPER_FEATURE_NAMES)
         super().__init__(self.params, physics_features=physics)
-        self.mu_net = self.mu_hat.tolist()  # the network's own estimates; mu_hat publishes them
+        self.mu_net = list(self._mu_hat)  # the network's own estimates; mu_hat publishes them
         p = self.params
         self.road_memory = RoadMemory(p.wheelbase, p.sample_time, p.mu_default) if physics else None
         self.messages = [
@@ -134,28 +132,32 @@ class FrictionEstimator(PerWheelEstimator):
         # mass, the features and which wheels are estimated; the last two change only on a refresh.
         self._domain_mass: float | None = None
 
-    def _update(self, sample: CheckedSample) -> np.ndarray:
+    def _update(self, sample: CheckedSample) -> list[bool]:
         """The network's estimate for the wheels whose features were refreshed, published through
         the road memory at set 7 (every grid sample: the car moves on); ``in_domain`` from the
-        present mass and features. Backed: the wheels the extractor publishes in this braking."""
+        present mass and features. Backed: the wheels the extractor publishes in this braking.
+        Plain Python on the four wheels' values (per_wheel.py)."""
         extractor = self.extractor
         refreshed = extractor.any_updated
         if refreshed:
-            mu = self.network(extractor.features[:, : self.n_features])
-            self.mu_net = np.where(extractor.updated, mu, self.mu_net).tolist()
-            self.estimated = self.estimated | extractor.updated
+            updated = extractor.updated_wheels()
+            mu = self.network.one(extractor.feature_rows())
+            self.mu_net = [new if r else old for new, old, r in zip(mu, self.mu_net, updated)]
+            self._estimated = [e or r for e, r in zip(self._estimated, updated)]
             self._domain_mass = None
         published = (
             self.mu_net if self.road_memory is None else self.road_memory.follow(self.mu_net, sample.vx)
         )
-        if refreshed or published[2:] != self.mu_hat[2:].tolist():
-            self.mu_hat = np.array(published)
-            self.road_class = np.where(self.estimated, road_class(self.mu_hat), UNKNOWN)
+        if refreshed or published[2:] != self._mu_hat[2:]:
+            self._mu_hat = list(published)
+            self._road_class = [
+                road_class_of(m) if e else UNKNOWN for m, e in zip(self._mu_hat, self._estimated)
+            ]
         if sample.mass != self._domain_mass:
-            features = extractor.features[:, : self.n_features]
-            self.in_domain = self.domain.in_domain(features, sample.mass, self.estimated)
+            rows = extractor.feature_rows()
+            self._in_domain = self.domain.in_domain_flags(rows, sample.mass, self._estimated)
             self._domain_mass = sample.mass
-        return extractor.published
+        return extractor.published_wheels()
 
     def advance(self, t: float, h: float, vx: float, omega, pressure, mass: float) -> int:
         """One communication step [t, t + h) [s] with the inputs set before it (as :meth:`step`).
@@ -164,19 +166,19 @@ class FrictionEstimator(PerWheelEstimator):
         estimate does not depend on the step size (features.py, "Any communication step"). Returns
         the fault code.
         """
-        if h > self.params.sample_time * (1.0 + 1e-6) and not self.warned_long_step:
-            self.warned_long_step = True
-            self.messages.append(("warning", long_step_warning(h, self.params.sample_time)))
-        extractor = self.extractor
+        if self.between_grid_points(t, h):  # the common case
+            return self.fault_code
         sample_time = self.params.sample_time
-        next_grid_point = extractor.t0 + (extractor.sample_index + 1) * sample_time
-        if not t + h < next_grid_point - _EARLY * sample_time:  # a grid point may be in the step
-            times = extractor.sample_times(t, h)  # NaN t0 (first call): from t on
-            if times:
-                for grid_time in times:
-                    self.step(grid_time, vx, omega, pressure, mass)
-                return self.fault_code
-        # No grid point in the step (the common case): step() would only find that out.
+        if h > sample_time * (1.0 + 1e-6) and not self.warned_long_step:
+            self.warned_long_step = True
+            self.messages.append(("warning", long_step_warning(h, sample_time)))
+        extractor = self.extractor
+        times = extractor.sample_times(t, h)  # NaN t0 (first call): from t on
+        if times:
+            for grid_time in times:
+                self.step(grid_time, vx, omega, pressure, mass)
+            return self.fault_code
+        # No grid point left in the step (one within the grid tolerance was sampled already).
         if extractor.idle(t):
             return self.fault_code
         return self.step(t, vx, omega, pressure, mass)

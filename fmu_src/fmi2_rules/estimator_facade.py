@@ -50,7 +50,7 @@ def output_values(estimator):
     """The estimator's outputs in OUTPUT_NAMES order as plain Python values (float, bool, int)."""
     values = []
     for _, attribute in WHEEL_OUTPUTS:
-        values += getattr(estimator, attribute).tolist()
+        values += estimator.wheel_values(attribute)
     code = estimator.fault_code
     values += (estimator.extractor.braking, code != 0, code)
     return values
@@ -122,6 +122,8 @@ class EstimatorFacade(RuledSlave):
         if self.step_refused(current_time, step_size):
             return False
         estimator = self._estimator
+        if estimator.between_grid_points(current_time, step_size):
+            return True  # nothing to sample: the outputs and messages stay as they are
         self.advance(estimator, current_time, step_size, self._u)
         if estimator.extractor.sample_index != self._published:
             self._publish()
