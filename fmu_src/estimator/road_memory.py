@@ -7,7 +7,8 @@ the same side reaches the same patch of road after the car has travelled one ``w
 the same-side front wheel read ice there (its estimate below the ice band's upper edge, 0.2, the
 ``road_class`` boundary), a rear wheel reports the lower of its own estimate and the front's; otherwise
 its own. Ice evidence only: a front wheel's higher readings never move a rear wheel (on the foreign
-suite's dev part, carrying snow readings too cost asphalt and split runs more than it gained).
+suite's dev part, carrying snow readings too gained on normal runs but made asphalt and split runs up
+to 1.6 points worse; ice readings alone made no run more than 0.5 points worse).
 
 The memory is a ring of ``BIN_LENGTH`` bins of road behind the front axle, the distance travelled
 integrated from the vehicle speed at every point of the sample grid (``vx * sample_time``, ``vx`` floored
