@@ -126,13 +126,6 @@ def test_a_reference_set_trains_and_validates_on_the_reference_car_alone(tmp_pat
     np.testing.assert_allclose(network.arrays["domain_max"][3], masses.max())  # its domain: that car's
 
 
-def test_a_bad_vehicles_entry_is_named(tmp_path):
-    config = tmp_path / "config.toml"
-    config.write_text(CONFIG_PATH.read_text().replace('"7" = "fleet"', '"7" = "everyone"'))
-    with pytest.raises(ValueError, match=r"\[vehicles\]"):
-        TrainConfig.load(config)
-
-
 def test_an_input_set_of_epochs_by_set_trains_its_own_epochs(small):
     _, dataset, config = small
     mixed = replace(config, epochs=2, epochs_by_set={4: 1})
@@ -145,13 +138,6 @@ def test_an_input_set_of_epochs_by_set_trains_its_own_epochs(small):
     shipped = TrainConfig.load()
     assert shipped.epochs_for(4) == 40 and shipped.epochs_for(7) == shipped.epochs == 70
     assert TrainConfig.load(epochs=2).epochs_for(4) == 2  # --epochs overrides every set
-
-
-def test_a_bad_epochs_by_set_entry_is_named(tmp_path):
-    config = tmp_path / "config.toml"
-    config.write_text(CONFIG_PATH.read_text().replace('"4" = 40', '"4" = 0'))
-    with pytest.raises(ValueError, match=r"\[epochs_by_set\]"):
-        TrainConfig.load(config)
 
 
 def test_the_absolute_loss_learns_the_median_where_the_squared_loss_learns_the_mean(small):
@@ -177,9 +163,20 @@ def test_the_shipped_config_trains_set_7_on_classes_with_the_absolute_loss_and_t
     assert (overridden.loss_for(7), overridden.target_for(7)) == ("squared", "mu")
 
 
-@pytest.mark.parametrize(("table", "bad"), [("loss_by_set", "cubic"), ("target_by_set", "grip")])
-def test_a_bad_per_set_loss_or_target_is_named(tmp_path, table, bad):
+@pytest.mark.parametrize(
+    ("shipped", "bad", "named"),
+    [
+        ('"7" = "fleet"', '"7" = "everyone"', r"\[vehicles\]"),
+        ('"4" = 40', '"4" = 0', r"\[epochs_by_set\]"),
+        ('[loss_by_set]\n"7" = ', '[loss_by_set]\n"7" = "cubic" #', r"\[loss_by_set\]"),
+        ('[target_by_set]\n"7" = ', '[target_by_set]\n"7" = "grip" #', r"\[target_by_set\]"),
+        ('loss = "squared"', 'loss = "cubic"', r"loss must be one of"),
+    ],
+)
+def test_a_bad_config_entry_is_named(tmp_path, shipped, bad, named):
     config = tmp_path / "config.toml"
-    config.write_text(CONFIG_PATH.read_text().replace(f'[{table}]\n"7" = ', f'[{table}]\n"7" = "{bad}" #'))
-    with pytest.raises(ValueError, match=rf"\[{table}\]"):
+    text = CONFIG_PATH.read_text()
+    assert text.count(shipped) == 1
+    config.write_text(text.replace(shipped, bad))
+    with pytest.raises(ValueError, match=named):
         TrainConfig.load(config)
