@@ -55,6 +55,7 @@ class ReportContext:
     weights_status: str | None = None
     weights_summary: str | None = None
     weight_hashes: Mapping[str, str] | None = None
+    weight_training: Mapping[str, str] | None = None  # file name -> how it was trained (model card)
 
 
 def _pct(share: float) -> str:
@@ -330,6 +331,9 @@ def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportCo
             "Weight files: "
             + ", ".join(f"`{k}` sha256 `{v[:12]}`" for k, v in context.weight_hashes.items()),
         ]
+    if context.weight_training:
+        out += ["", "How each file was trained (model card):"]
+        out += [f"- `{name}`: {text}" for name, text in context.weight_training.items()]
     if context.wall_time is not None:
         out += ["", f"Wall time of this evaluation: {context.wall_time:.1f} s."]
 

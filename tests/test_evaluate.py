@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import run_evaluate
+from conftest import REPO_ROOT, run_evaluate
 
 from roadmu.batch import estimator_column
 from roadmu.estimator.estimator import INPUT_SETS
@@ -45,6 +45,13 @@ def test_evaluate_writes_tables_figures_and_report(fmu_dir, tmp_path):
     assert "| asphalt_50 | 7 |" in report and "32 (left) / 25 (right)" in report  # the paper beside ours
     assert "## Targets (6-input classifier, the paper's)" in report
     assert "## Targets (7-input classifier, the FMU's default)" in report
+    # How each shipped file was trained, from the model card inside the FMU.
+    card = json.loads((REPO_ROOT / "fmu_src/estimator/weights/model_card.json").read_text())
+    for name, entry in card["files"].items():
+        assert (
+            f"- `{name}`: {entry['epochs']} epochs, {entry['loss']} error, target: {entry['target']}"
+            in report
+        )
     scores = json.loads((out / "scores.json").read_text())
     assert set(scores["runs"]) == set(SUBSET)
     assert set(scores["pooled_correlation"]) == {

@@ -124,7 +124,8 @@ def export(
             "physics-informed input set 7 (the six plus utilised friction, normalised brake force, "
             "force-slip slope and the slip relative to the free-rolling slip, from the vehicle "
             "calibration, on the whole fleet), fitted in torch on "
-            "features from the estimator's own feature code."
+            "features from the estimator's own feature code; each file states the loss and target it "
+            "was trained with."
         ),
         "network": f"eq. 5: 3 hidden layers of {HIDDEN} tanh neurons + 1 linear output (40 neurons)",
         "domain_note": (

@@ -305,7 +305,17 @@ def _report_context(
         weights_status=card.get("status"),
         weights_summary=card.get("summary"),
         weight_hashes=fmu_info.weight_hashes(fmu),
+        weight_training=_weight_training(card),
     )
+
+
+def _weight_training(card: dict) -> dict[str, str]:
+    """Per weight file of a model card: its epochs, loss and target, as the card states them."""
+    lines = {}
+    for name, entry in sorted(card.get("files", {}).items()):
+        if "loss" in entry and "target" in entry:
+            lines[name] = f"{entry['epochs']} epochs, {entry['loss']} error, target: {entry['target']}"
+    return lines
 
 
 def _insert_foreign(report: Path, section: str, files: list[Path]) -> list[Path]:
