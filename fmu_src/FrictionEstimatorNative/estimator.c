@@ -90,6 +90,8 @@ static void road_memory_follow(RoadMemory *m, double wheelbase, double sample_ti
     long long current, k;
     double behind;
     int side;
+    for (side = 0; side < N_WHEELS; side++) mu_hat[side] = mu_net[side];
+    if (!m->active) return; /* a paper input set or an overlong wheelbase: nothing recorded */
     m->distance += (vx > 0.0 ? vx : 0.0) * sample_time;
     current = (long long)floor(m->distance / ROAD_BIN_LENGTH);
     for (k = m->filled + 1 > current - m->size + 1 ? m->filled + 1 : current - m->size + 1; k <= current; k++) {
@@ -97,9 +99,8 @@ static void road_memory_follow(RoadMemory *m, double wheelbase, double sample_ti
         m->front[k % m->size][1] = mu_net[1];
     }
     m->filled = current;
-    for (side = 0; side < N_WHEELS; side++) mu_hat[side] = mu_net[side];
     behind = m->distance - wheelbase;
-    if (!(m->active && behind >= 0.0)) return;
+    if (behind < 0.0) return;
     k = (long long)floor(behind / ROAD_BIN_LENGTH) % m->size;
     for (side = 0; side < 2; side++) {
         const double front = m->front[k][side];

@@ -50,7 +50,9 @@ class RoadMemory:
     def follow(self, mu: list[float], vx: float) -> list[float]:
         """Record the front estimates of ``mu`` [fl, fr, rl, rr] at this sample (speed ``vx`` [m/s]) and
         return the published estimates: the rear ones lowered to the same-side front's ice reading of
-        the road under them."""
+        the road under them. Switched off (an overlong wheelbase), it records nothing."""
+        if not self.active:
+            return mu
         self.distance += (vx if vx > 0.0 else 0.0) * self.sample_time
         current = math.floor(self.distance / BIN_LENGTH)
         for k in range(max(self.filled + 1, current - self.size + 1), current + 1):
@@ -59,7 +61,7 @@ class RoadMemory:
             self.front[j + 1] = mu[1]
         self.filled = current
         behind = self.distance - self.wheelbase
-        if not (self.active and behind >= 0.0):
+        if behind < 0.0:
             return mu
         j = 2 * (math.floor(behind / BIN_LENGTH) % self.size)
         published = list(mu)
