@@ -65,12 +65,14 @@ def test_each_run_keeps_its_vehicles_nominal_calibration_not_the_hidden_errors(s
         for key in CALIBRATION_NAMES:
             assert vehicle.calibration[key] == float(scenario.parameters.get(key, vehicle_default(key)))
         errors = [scenario.parameters.get(f"radius_error_{w}", 0.0) for w in WHEELS]
-        if name in reference:  # the catalogue's car: no hidden radius error, its load from mass_factor
-            assert errors == [0.0] * 4
+        offset = scenario.parameters.get("pressure_offset", 0.0)
+        if name in reference:  # the catalogue's car: no hidden sensor error, its load from mass_factor
+            assert errors == [0.0] * 4 and offset == 0.0
             factor = scenario.parameters["vehicle_mass"] / vehicle_default("vehicle_mass")
             assert round(factor, 6) in (0.8, 1.0, 1.2) and name.endswith(f"_m{factor:g}")
         else:
             assert max(abs(e) for e in errors) <= 0.02 and len(set(errors)) == 4
+            assert 0.0 < abs(offset) <= 4.0  # fleet.toml [run] pressure_offset
         assert abs(scenario.parameters["mass_error"]) <= 0.05
 
 

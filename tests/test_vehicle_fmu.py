@@ -198,6 +198,21 @@ def test_sensor_noise_is_reproducible_from_its_seed(vehicle_fmu):
     assert np.std(a["vx"] - a["vx_true"]) == pytest.approx(0.05, rel=0.15)
 
 
+def test_a_pressure_sensor_offset_shifts_every_measured_pressure_but_not_the_car(vehicle_fmu):
+    # pressure_offset is a sensor's zero error: the reading is max(0, p + offset), at zero pressure too,
+    # while brakes and ABS act on the true pressure (so the car brakes exactly as without it)
+    plain = brake_run(vehicle_fmu, p_demand=40.0, stop_time=2.0, v0=20.0)
+    high = brake_run(vehicle_fmu, p_demand=40.0, stop_time=2.0, v0=20.0, pressure_offset=3.0)
+    low = brake_run(vehicle_fmu, p_demand=40.0, stop_time=2.0, v0=20.0, pressure_offset=-3.0)
+    np.testing.assert_array_equal(plain["vx_true"], high["vx_true"])
+    np.testing.assert_array_equal(plain["omega_fl"], low["omega_fl"])
+    for wheel in ("fl", "fr", "rl", "rr"):
+        p = plain[f"p_{wheel}"]
+        assert p[0] == 0.0 and p.max() > 30.0
+        np.testing.assert_allclose(high[f"p_{wheel}"], p + 3.0, atol=1e-12)
+        np.testing.assert_allclose(low[f"p_{wheel}"], np.maximum(p - 3.0, 0.0), atol=1e-12)
+
+
 def _vx_noise(run: np.ndarray) -> dict[float, float]:
     """Measured minus true vx by output time [s] (rounded to 1 us), where the sensor does not clip."""
     moving = run["vx_true"] > 1.0

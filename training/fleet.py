@@ -82,10 +82,12 @@ class Fleet:
     reference_share: float
     reference_mass_factor: tuple[float, float]
     radius_error: float
+    pressure_offset: float  # [bar] per-run pressure-sensor zero error, uniform in +/- this
     source: bytes  # the fleet file plus ``around``: part of the dataset cache key
 
     def draw(self, rng: np.random.Generator) -> tuple[Vehicle, dict[str, float]]:
-        """A run's vehicle and its per-run parameters (load of the reference car, radius errors)."""
+        """A run's vehicle and its per-run parameters (load of the reference car, radius errors and
+        pressure-sensor offset: the hidden sensor errors)."""
         extra: dict[str, float] = {}
         if not self.members or rng.random() < self.reference_share:
             vehicle = self.reference
@@ -96,6 +98,8 @@ class Fleet:
             vehicle = self.members[int(rng.integers(len(self.members)))]
         for wheel in WHEELS:
             extra[f"radius_error_{wheel}"] = float(rng.uniform(-self.radius_error, self.radius_error))
+        if self.pressure_offset:
+            extra["pressure_offset"] = float(rng.uniform(-self.pressure_offset, self.pressure_offset))
         return vehicle, extra
 
 
@@ -201,6 +205,7 @@ RUN_PARAMETERS = (
     "noise_p",
     "noise_seed",
     *(f"radius_error_{w}" for w in WHEELS),
+    "pressure_offset",
 )
 
 
@@ -255,5 +260,6 @@ def load_fleet(path: str | Path = FLEET_PATH, around: Mapping[str, object] | Non
         reference_share=share,
         reference_mass_factor=(float(low), float(high)),
         radius_error=float(data.get("run", {}).get("radius_error", 0.0)),
+        pressure_offset=float(data.get("run", {}).get("pressure_offset", 0.0)),
         source=source + b"\naround " + around_bytes,
     )

@@ -319,7 +319,7 @@ static void substep(ModelData *model, double dt)
 
 static double measured(double value, double sigma, double z)
 {
-    double sample = sigma > 0.0 ? value + sigma * z : value;
+    const double sample = sigma > 0.0 ? value + sigma * z : value;
     return sample > 0.0 ? sample : 0.0; /* speed and pressure sensors report magnitudes */
 }
 
@@ -349,7 +349,7 @@ static void write_outputs(ModelData *model)
     v->vx_true = s->vx;
     for (i = 0; i < N_WHEELS; i++) {
         *omega_out[i] = measured(s->omega[i], v->noise_omega, z[1 + 2 * i]);
-        *p_out[i] = measured(s->brake[i].pressure, v->noise_p, z[2 + 2 * i]);
+        *p_out[i] = measured(s->brake[i].pressure + v->pressure_offset, v->noise_p, z[2 + 2 * i]);
         *mu_out[i] = s->mu[i];
         *slip_out[i] = s->slip[i];
         if (s->brake[i].phase != ABS_OFF) abs_active = 1;
