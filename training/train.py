@@ -23,13 +23,14 @@ from tqdm import tqdm
 from roadmu.estimator.calibration import CALIBRATION_NAMES, PAPER_CAR
 from roadmu.estimator.features import INPUT_SET_FEATURES
 from roadmu.estimator.network import Network
+from roadmu.estimator.road_class import CLASS_NAMES, REFERENCE_MU
 from roadmu.metrics import ASPHALT_MIN, ICE_MAX, SNOW_MAX, Score
 from roadmu.training.config import TrainConfig
 from roadmu.training.dataset import Dataset
 from roadmu.training.fleet import REFERENCE_NAME
 from roadmu.training.model import FrictionNetwork
 
-CLASS_REFERENCE = {"ice": 0.1, "snow": 0.35, "asphalt": 0.9}  # the paper's reference values
+CLASS_REFERENCE = {CLASS_NAMES[code]: mu for code, mu in REFERENCE_MU.items()}  # the paper's reference values
 
 
 def class_targets(mu: np.ndarray) -> np.ndarray:

@@ -82,21 +82,22 @@ static void road_memory_init(RoadMemory *m, const EstimatorParams *p, int physic
     for (k = 0; k < ROAD_BINS_MAX; k++) m->front[k][0] = m->front[k][1] = p->mu_default;
 }
 
-/* road_memory.py RoadMemory.follow: record the front estimates of mu_net at this sample, publish into
- * mu_hat the rear ones lowered to the same-side front's ice reading of the road under them. */
-static void road_memory_follow(RoadMemory *m, double wheelbase, double sample_time, const double mu_net[N_WHEELS],
+/* road_memory.py RoadMemory.follow: record the front estimates of mu (the floored network estimates) at
+ * this sample, publish into mu_hat the rear ones lowered to the same-side front's ice reading of the road
+ * under them. */
+static void road_memory_follow(RoadMemory *m, double wheelbase, double sample_time, const double mu[N_WHEELS],
                                double vx, double mu_hat[N_WHEELS])
 {
     long long current, k;
     double behind;
     int side;
-    for (side = 0; side < N_WHEELS; side++) mu_hat[side] = mu_net[side];
+    for (side = 0; side < N_WHEELS; side++) mu_hat[side] = mu[side];
     if (!m->active) return; /* a paper input set or an overlong wheelbase: nothing recorded */
     m->distance += (vx > 0.0 ? vx : 0.0) * sample_time;
     current = (long long)floor(m->distance / ROAD_BIN_LENGTH);
     for (k = m->filled + 1 > current - m->size + 1 ? m->filled + 1 : current - m->size + 1; k <= current; k++) {
-        m->front[k % m->size][0] = mu_net[0];
-        m->front[k % m->size][1] = mu_net[1];
+        m->front[k % m->size][0] = mu[0];
+        m->front[k % m->size][1] = mu[1];
     }
     m->filled = current;
     behind = m->distance - wheelbase;
@@ -133,7 +134,9 @@ void estimator_init(Estimator *est, const EstimatorParams *params)
     features_reset(&est->features);
     {
         const NetworkWeights *net = network_for_input_set(params->input_set);
-        road_memory_init(&est->memory, params, net && net->n_features > N_PAPER_FEATURES);
+        const int physics = net && net->n_features > N_PAPER_FEATURES;
+        friction_floor_init(&est->floor, physics, params->sample_time, est->params.buffer_length);
+        road_memory_init(&est->memory, params, physics);
     }
     for (i = 0; i < N_WHEELS; i++) {
         est->mu_net[i] = params->mu_default;
@@ -182,8 +185,13 @@ int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHE
             }
         }
     }
-    road_memory_follow(&est->memory, est->params.wheelbase, est->params.sample_time, est->mu_net, sample->vx,
-                       est->mu_hat);
+    {
+        double floored[N_WHEELS];
+        friction_floor_apply(&est->floor, est->mu_net, fs->braking, (const double(*)[N_FEATURES])fs->features,
+                             fs->updated, floored);
+        road_memory_follow(&est->memory, est->params.wheelbase, est->params.sample_time, floored, sample->vx,
+                           est->mu_hat);
+    }
     for (i = 0; i < N_WHEELS; i++)
         est->road_class[i] = est->estimated[i] ? road_class_of(est->mu_hat[i]) : ROAD_CLASS_UNKNOWN;
     {

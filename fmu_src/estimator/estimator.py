@@ -5,8 +5,9 @@ the eq. 1-4 pre-processing (features.py) and, for the wheels whose features were
 eq. 5 network (network.py). Outputs, per wheel (fl, fr, rl, rr):
 
 - ``mu_hat`` [1]: the latest estimate, held outside the braking window; ``mu_default`` before the
-  first estimate of that wheel; at input set 7 a rear wheel's is lowered to its same-side front
-  wheel's ice reading of the road under it (road_memory.py);
+  first estimate of that wheel; at input set 7 raised to the class the wheel's recently used
+  friction leaves (friction_floor.py), then a rear wheel's lowered to its same-side front wheel's
+  ice reading of the road under it (road_memory.py);
 - ``valid``: True while the estimate is backed by the current braking, i.e. a braking is in
   progress, the wheel got an estimate since its onset, and the wheel's last ``buffer_length``
   samples and its present sample are all usable, and the wheel is in domain;
@@ -28,6 +29,8 @@ from pathlib import Path
 from .calibration import CALIBRATION_NAMES, PAPER_CAR
 from .domain import Domain
 from .features import FEATURE_NAMES, INPUT_SET_FEATURES, PAPER_FEATURE_NAMES, FeatureParams
+from .friction_floor import STATE_FIELDS as FLOOR_FIELDS
+from .friction_floor import FrictionFloor
 from .inputs import CheckedSample, InputLimits
 from .network import WEIGHTS_DIR, Network, weights_path
 from .per_wheel import PerWheelEstimator
@@ -117,11 +120,12 @@ class FrictionEstimator(PerWheelEstimator):
             raise ValueError(
                 f"weights expect features {self.network.feature_names}, input_set needs {expected}"
             )
-        # Input set 7's physics features and road memory only where the network reads them.
+        # Input set 7's physics features, friction floor and road memory only where the network reads them.
         physics = self.n_features > len(PAPER_FEATURE_NAMES)
         super().__init__(self.params, physics_features=physics)
         self.mu_net = list(self._mu_hat)  # the network's own estimates; mu_hat publishes them
         p = self.params
+        self.floor = FrictionFloor(p.sample_time, p.buffer_length) if physics else None
         self.road_memory = RoadMemory(p.wheelbase, p.sample_time, p.mu_default) if physics else None
         self.messages = [
             ("warning", text)
@@ -134,21 +138,23 @@ class FrictionEstimator(PerWheelEstimator):
 
     def _update(self, sample: CheckedSample) -> list[bool]:
         """The network's estimate for the wheels whose features were refreshed, published through
-        the road memory at set 7 (every grid sample: the car moves on); ``in_domain`` from the
-        present mass and features. Backed: the wheels the extractor publishes in this braking.
-        Plain Python on the four wheels' values (per_wheel.py)."""
+        the friction floor and the road memory at set 7 (every grid sample: evidence ages and the car
+        moves on); ``in_domain`` from the present mass and features. Backed: the wheels the extractor
+        publishes in this braking. Plain Python on the four wheels' values (per_wheel.py)."""
         extractor = self.extractor
         refreshed = extractor.any_updated
+        updated = extractor.updated_wheels()
         if refreshed:
-            updated = extractor.updated_wheels()
             mu = self.network.one(extractor.feature_rows())
             self.mu_net = [new if r else old for new, old, r in zip(mu, self.mu_net, updated)]
             self._estimated = [e or r for e, r in zip(self._estimated, updated)]
             self._domain_mass = None
-        published = (
-            self.mu_net if self.road_memory is None else self.road_memory.follow(self.mu_net, sample.vx)
-        )
-        if refreshed or published[2:] != self._mu_hat[2:]:
+        if self.road_memory is None:  # a paper input set: the network's estimates as they are
+            published = self.mu_net
+        else:
+            floored = self.floor.apply(self.mu_net, extractor.braking, extractor.feature_rows(), updated)
+            published = self.road_memory.follow(floored, sample.vx)
+        if refreshed or published != self._mu_hat:
             self._mu_hat = list(published)
             self._road_class = [
                 road_class_of(m) if e else UNKNOWN for m, e in zip(self._mu_hat, self._estimated)
@@ -186,12 +192,14 @@ class FrictionEstimator(PerWheelEstimator):
     def _own_state(self) -> dict:
         own = {"mu_net": list(self.mu_net)}
         if self.road_memory is not None:
+            own["floor"] = snapshot(self.floor, FLOOR_FIELDS)
             own["road_memory"] = snapshot(self.road_memory, MEMORY_FIELDS)
         return own
 
     def _restore_own_state(self, data: dict) -> None:
         self.mu_net = [float(v) for v in data["mu_net"]]
         if self.road_memory is not None:
+            restore(self.floor, FLOOR_FIELDS, data["floor"])
             restore(self.road_memory, MEMORY_FIELDS, data["road_memory"])
 
     def set_state(self, data: dict) -> None:

@@ -25,6 +25,9 @@ UNKNOWN, ICE, SNOW, WET, ASPHALT = 0, 1, 2, 3, 4
 CLASS_NAMES = {UNKNOWN: "unknown", ICE: "ice", SNOW: "snow", WET: "wet", ASPHALT: "asphalt"}
 # Lower mu bound of classes 2, 3 and 4.
 BOUNDARIES = np.array([0.2, 0.5, 0.8])
+# The paper's reference mu of its three roads: input set 7's training targets (training/train.py) and
+# the friction floor's values (friction_floor.py).
+REFERENCE_MU = {ICE: 0.1, SNOW: 0.35, ASPHALT: 0.9}
 _BOUNDARY_LIST = BOUNDARIES.tolist()
 
 

@@ -1,0 +1,81 @@
+/* Input set 7's friction floor, statement for statement as friction_floor.py (whose docstring records
+ * the rule and how it was chosen): a wheel that has just used more friction than a road class allows
+ * is not on that class. */
+#include "friction_floor.h"
+
+#include <math.h>
+
+/* FrictionFloor.clear: forget every wheel's evidence (a braking ended). */
+static void clear(FrictionFloor *floor)
+{
+    int i, b;
+    for (i = 0; i < N_WHEELS; i++) {
+        for (b = 0; b < FLOOR_BLOCKS; b++) floor->evidence[i][b] = 0.0;
+        floor->settle[i] = 0;
+    }
+    floor->age = 0;
+    floor->armed = 0;
+}
+
+void friction_floor_init(FrictionFloor *floor, int active, double sample_time, int buffer_length)
+{
+    const double blocks = nearbyint(FLOOR_WINDOW / FLOOR_BLOCKS / sample_time); /* Python's round */
+    floor->active = active;
+    floor->block_samples = blocks > 1.0 ? (int)blocks : 1;
+    floor->settle_samples = buffer_length;
+    clear(floor);
+}
+
+/* friction_floor.py floor_of: the smallest estimate that the friction a wheel used leaves (0: none). */
+static double floor_of(double evidence)
+{
+    if (evidence >= FLOOR_SNOW_MAX) return FLOOR_ASPHALT_MU;
+    if (evidence >= FLOOR_ICE_MAX) return FLOOR_SNOW_MU;
+    return 0.0;
+}
+
+/* FrictionFloor._age_blocks: every block_samples grid samples the oldest block maxima give way. */
+static void age_blocks(FrictionFloor *floor)
+{
+    int i, b;
+    floor->age++;
+    if (floor->age < floor->block_samples) return;
+    floor->age = 0;
+    for (i = 0; i < N_WHEELS; i++) {
+        for (b = FLOOR_BLOCKS - 1; b > 0; b--) floor->evidence[i][b] = floor->evidence[i][b - 1];
+        floor->evidence[i][0] = 0.0;
+    }
+}
+
+void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int braking,
+                          const double (*features)[N_FEATURES], const int updated[N_WHEELS],
+                          double published[N_WHEELS])
+{
+    int i, b;
+    for (i = 0; i < N_WHEELS; i++) published[i] = mu[i];
+    if (!floor->active) return;
+    if (!braking) {
+        if (floor->armed) clear(floor);
+        return;
+    }
+    floor->armed = 1;
+    age_blocks(floor);
+    for (i = 0; i < N_WHEELS; i++) {
+        double evidence, value;
+        if (floor->settle[i]) floor->settle[i]--;
+        if (updated[i]) {
+            const double used = features[i][FEATURE_MU_USED];
+            if (features[i][FEATURE_BRAKE_NORM] - used > FLOOR_SATURATION_MARGIN) {
+                for (b = 0; b < FLOOR_BLOCKS; b++) floor->evidence[i][b] = 0.0;
+                floor->settle[i] = floor->settle_samples;
+            } else if (!floor->settle[i] && used > floor->evidence[i][0]) {
+                floor->evidence[i][0] = used;
+            }
+        }
+        evidence = floor->evidence[i][0];
+        for (b = 1; b < FLOOR_BLOCKS; b++)
+            if (floor->evidence[i][b] > evidence) evidence = floor->evidence[i][b];
+        value = floor_of(evidence);
+        if (value > published[i]) published[i] = value;
+    }
+}

@@ -1,0 +1,26 @@
+/* friction_floor.py FrictionFloor: per wheel, the friction used over the last second of braking, and
+ * the floor it puts under the estimate (input set 7). */
+#ifndef FRICTION_FLOOR_H
+#define FRICTION_FLOOR_H
+
+#include "estimator_constants.h"
+
+typedef struct {
+    int active;                              /* 1 with the physics input set */
+    int block_samples;                       /* grid samples per block */
+    int settle_samples;                      /* buffer_length */
+    double evidence[N_WHEELS][FLOOR_BLOCKS]; /* [1] block maxima of mu_used, the newest first */
+    int age;                                 /* grid samples in the newest block */
+    int settle[N_WHEELS];                    /* grid samples left without evidence after a saturation */
+    int armed;                               /* a braking is in progress */
+} FrictionFloor;
+
+void friction_floor_init(FrictionFloor *floor, int active, double sample_time, int buffer_length);
+
+/* FrictionFloor.apply: take this grid sample's evidence (the feature rows of the updated wheels) and
+ * write into `published` the estimates `mu` raised to each wheel's floor. */
+void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int braking,
+                          const double (*features)[N_FEATURES], const int updated[N_WHEELS],
+                          double published[N_WHEELS]);
+
+#endif
