@@ -131,7 +131,7 @@ def test_the_vector_builds_give_bit_identical_networks(builds):
     lib = builds["double"]
     width = lib.feature_count()
     features = _random_features(np.random.default_rng(15), 20_000, width)
-    for input_set in (4, 5, 6):
+    for input_set in (4, 5, 6, 7):
         assert np.array_equal(
             _network(lib, input_set, features), _network(builds["baseline"], input_set, features)
         )
@@ -144,8 +144,9 @@ def test_the_network_matches_numpy_with_libm_tanh(builds):
 
     lib = builds["double"]
     features = _random_features(np.random.default_rng(16), 5_000, lib.feature_count())
-    for input_set in (4, 5, 6):
-        python = Network.load(weights_path(input_set))(features[..., :input_set])
+    for input_set in (4, 5, 6, 7):
+        network = Network.load(weights_path(input_set))
+        python = network(features[..., : network.feature_max.size])
         assert np.abs(_network(lib, input_set, features) - python).max() <= 1e-9
 
 
