@@ -85,6 +85,7 @@ def test_tanh_is_within_its_proven_bound_of_libm_everywhere(builds):
     errors = _relative_errors(approx, reference)
     worst = int(np.argmax(errors))
     assert errors[worst] <= TANH_BOUND, f"tanh({x[worst]!r}): relative error {errors[worst]:.3g}"
+    assert np.abs(approx - reference).max() <= TANH_BOUND  # so absolute too (|tanh| <= 1)
     # The bound is not loose by orders of magnitude: the polynomial's truncation shows near the seams.
     assert errors.max() > 1e-12
     assert np.array_equal(np.sign(approx), np.sign(x))
