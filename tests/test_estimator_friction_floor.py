@@ -1,8 +1,9 @@
 """Input set 7's friction floor (friction_floor.py): a wheel that has just used more friction than a road
 class allows is not on that class. Closed forms on feature rows fed one grid sample at a time: the
-floor is the reference value of the lowest class the used friction leaves, lasts between 0.75 and 1 s of
-braking, never lowers an estimate, vanishes when the wheel saturates (a mu jump) and when the braking
-ends; on a split-mu run of the catalogue it lifts the high side that the ABS releases."""
+floor is the reference value of the lowest class the used friction leaves once it lasted a buffer
+length, lasts between 0.75 and 1 s of braking, never lowers an estimate, ignores a short spike,
+vanishes when the wheel saturates (a mu jump) and when the braking ends; on a split-mu run of the
+catalogue it lifts the high side that the ABS releases."""
 
 from __future__ import annotations
 
@@ -40,7 +41,8 @@ def test_a_wheel_that_used_asphalt_friction_reads_at_least_asphalt_for_up_to_a_s
     # wheel (it uses 0.05) while the network reads ice (0.1).
     high = _feed(floor, [(0.8, 0.82)] * 30)
     released = _feed(floor, [(0.05, 0.02)] * 150)
-    assert all(mu[0] == 0.9 for mu in high) and all(mu[1:] == [0.1, 0.1, 0.1] for mu in high)
+    assert all(mu[0] == 0.9 for mu in high[BUFFER_LENGTH - 1 :])
+    assert all(mu[1:] == [0.1, 0.1, 0.1] for mu in high)
     lasted = next(k for k, mu in enumerate(released) if mu[0] < 0.9) * SAMPLE_TIME
     assert WINDOW * (BLOCKS - 1) / BLOCKS - SAMPLE_TIME <= lasted <= WINDOW
     assert all(mu[0] == 0.1 for mu in released[round(WINDOW / SAMPLE_TIME) :])
@@ -49,9 +51,17 @@ def test_a_wheel_that_used_asphalt_friction_reads_at_least_asphalt_for_up_to_a_s
 @pytest.mark.parametrize(
     ("used", "floor_value"), [(0.05, 0.1), (0.19, 0.1), (0.2, 0.35), (0.49, 0.35), (0.5, 0.9)]
 )
-def test_the_floor_is_the_lowest_class_the_used_friction_leaves(used, floor_value):
+def test_the_floor_is_the_lowest_class_the_used_friction_leaves_once_it_lasted(used, floor_value):
     floor = FrictionFloor(SAMPLE_TIME, BUFFER_LENGTH)
-    assert _feed(floor, [(used, used)] * 5)[-1][0] == floor_value  # over a network reading of 0.1
+    published = _feed(floor, [(used, used)] * BUFFER_LENGTH)  # over a network reading of 0.1
+    assert [mu[0] for mu in published[:-1]] == [0.1] * (BUFFER_LENGTH - 1)
+    assert published[-1][0] == floor_value
+
+
+def test_a_spike_shorter_than_a_buffer_length_is_no_evidence():
+    floor = FrictionFloor(SAMPLE_TIME, BUFFER_LENGTH)
+    spikes = [(0.8, 0.8)] * (BUFFER_LENGTH - 1) + [(0.1, 0.1)]  # nine noisy samples, then ice again
+    assert all(mu[0] == 0.1 for mu in _feed(floor, spikes * 20))
 
 
 def test_the_floor_never_lowers_an_estimate():
@@ -63,16 +73,17 @@ def test_a_saturating_wheel_drops_its_evidence_and_takes_none_for_a_buffer_lengt
     floor = FrictionFloor(SAMPLE_TIME, BUFFER_LENGTH)
     _feed(floor, [(0.8, 0.8)] * 30)
     # A jump to ice: the brake demands 0.6, the road returns 0.1 (saturation); then the buffer means
-    # still mix in asphalt (0.6 used, demand matched) for a buffer length, then ice.
-    jump = _feed(floor, [(0.1, 0.6)] + [(0.6, 0.6)] * (BUFFER_LENGTH - 1) + [(0.1, 0.1)] * 5)
+    # still mix in asphalt (0.6 used, demand matched) for a buffer length: no evidence, the floor is
+    # gone at once.
+    jump = _feed(floor, [(0.1, 0.6)] + [(0.6, 0.6)] * (BUFFER_LENGTH - 1))
     assert all(mu[0] == 0.1 for mu in jump)
-    after = _feed(floor, [(0.6, 0.6)])  # a buffer length on: evidence again
-    assert after[0][0] == 0.9
+    after = _feed(floor, [(0.6, 0.6)] * BUFFER_LENGTH)  # settled: a buffer length of 0.6 is evidence again
+    assert [mu[0] for mu in after] == [0.1] * (BUFFER_LENGTH - 1) + [0.9]
 
 
 def test_a_braking_end_clears_every_wheels_evidence():
     floor = FrictionFloor(SAMPLE_TIME, BUFFER_LENGTH)
-    _feed(floor, [(0.8, 0.8)] * 10)
+    assert _feed(floor, [(0.8, 0.8)] * BUFFER_LENGTH)[-1][0] == 0.9
     assert _feed(floor, [(0.0, 0.0)], braking=False)[0][0] == 0.1
     assert _feed(floor, [(0.05, 0.05)])[0][0] == 0.1  # the next braking starts without evidence
 

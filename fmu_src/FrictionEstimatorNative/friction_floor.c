@@ -12,6 +12,7 @@ static void clear(FrictionFloor *floor)
     for (i = 0; i < N_WHEELS; i++) {
         for (b = 0; b < FLOOR_BLOCKS; b++) floor->evidence[i][b] = 0.0;
         floor->settle[i] = 0;
+        floor->runs[i][0] = floor->runs[i][1] = 0;
     }
     floor->age = 0;
     floor->armed = 0;
@@ -22,19 +23,11 @@ void friction_floor_init(FrictionFloor *floor, int active, double sample_time, i
     const double blocks = nearbyint(FLOOR_WINDOW / FLOOR_BLOCKS / sample_time); /* Python's round */
     floor->active = active;
     floor->block_samples = blocks > 1.0 ? (int)blocks : 1;
-    floor->settle_samples = buffer_length;
+    floor->hold_samples = buffer_length;
     clear(floor);
 }
 
-/* friction_floor.py floor_of: the smallest estimate that the friction a wheel used leaves (0: none). */
-static double floor_of(double evidence)
-{
-    if (evidence >= FLOOR_SNOW_MAX) return FLOOR_ASPHALT_MU;
-    if (evidence >= FLOOR_ICE_MAX) return FLOOR_SNOW_MU;
-    return 0.0;
-}
-
-/* FrictionFloor._age_blocks: every block_samples grid samples the oldest block maxima give way. */
+/* FrictionFloor._age_blocks: every block_samples grid samples the oldest block floors give way. */
 static void age_blocks(FrictionFloor *floor)
 {
     int i, b;
@@ -45,6 +38,31 @@ static void age_blocks(FrictionFloor *floor)
         for (b = FLOOR_BLOCKS - 1; b > 0; b--) floor->evidence[i][b] = floor->evidence[i][b - 1];
         floor->evidence[i][0] = 0.0;
     }
+}
+
+/* FrictionFloor._take: a refreshed sample of wheel i; its saturation drops the evidence, else its used
+ * friction counts once it has lasted hold_samples refreshed samples in a row. */
+static void take(FrictionFloor *floor, int i, const double row[N_FEATURES])
+{
+    const double used = row[FEATURE_MU_USED];
+    double value;
+    int b;
+    if (row[FEATURE_BRAKE_NORM] - used > FLOOR_SATURATION_MARGIN) {
+        for (b = 0; b < FLOOR_BLOCKS; b++) floor->evidence[i][b] = 0.0;
+        floor->settle[i] = floor->hold_samples;
+        floor->runs[i][0] = floor->runs[i][1] = 0;
+        return;
+    }
+    if (floor->settle[i]) return;
+    floor->runs[i][0] = used >= FLOOR_ICE_MAX ? floor->runs[i][0] + 1 : 0;
+    floor->runs[i][1] = used >= FLOOR_SNOW_MAX ? floor->runs[i][1] + 1 : 0;
+    if (floor->runs[i][1] >= floor->hold_samples)
+        value = FLOOR_ASPHALT_MU;
+    else if (floor->runs[i][0] >= floor->hold_samples)
+        value = FLOOR_SNOW_MU;
+    else
+        return;
+    if (value > floor->evidence[i][0]) floor->evidence[i][0] = value;
 }
 
 void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int braking,
@@ -61,21 +79,12 @@ void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int b
     floor->armed = 1;
     age_blocks(floor);
     for (i = 0; i < N_WHEELS; i++) {
-        double evidence, value;
+        double value;
         if (floor->settle[i]) floor->settle[i]--;
-        if (updated[i]) {
-            const double used = features[i][FEATURE_MU_USED];
-            if (features[i][FEATURE_BRAKE_NORM] - used > FLOOR_SATURATION_MARGIN) {
-                for (b = 0; b < FLOOR_BLOCKS; b++) floor->evidence[i][b] = 0.0;
-                floor->settle[i] = floor->settle_samples;
-            } else if (!floor->settle[i] && used > floor->evidence[i][0]) {
-                floor->evidence[i][0] = used;
-            }
-        }
-        evidence = floor->evidence[i][0];
+        if (updated[i]) take(floor, i, features[i]);
+        value = floor->evidence[i][0];
         for (b = 1; b < FLOOR_BLOCKS; b++)
-            if (floor->evidence[i][b] > evidence) evidence = floor->evidence[i][b];
-        value = floor_of(evidence);
+            if (floor->evidence[i][b] > value) value = floor->evidence[i][b];
         if (value > published[i]) published[i] = value;
     }
 }

@@ -8,10 +8,11 @@
 typedef struct {
     int active;                              /* 1 with the physics input set */
     int block_samples;                       /* grid samples per block */
-    int settle_samples;                      /* buffer_length */
-    double evidence[N_WHEELS][FLOOR_BLOCKS]; /* [1] block maxima of mu_used, the newest first */
+    int hold_samples;                        /* buffer_length: settling after a saturation, persistence */
+    double evidence[N_WHEELS][FLOOR_BLOCKS]; /* [1] block floors, the newest first */
     int age;                                 /* grid samples in the newest block */
     int settle[N_WHEELS];                    /* grid samples left without evidence after a saturation */
+    int runs[N_WHEELS][2];                   /* refreshed samples in a row beyond the ice band, beyond snow */
     int armed;                               /* a braking is in progress */
 } FrictionFloor;
 

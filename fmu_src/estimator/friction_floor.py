@@ -10,24 +10,31 @@ is trained on). The network cannot keep that evidence: its inputs are buffer mea
 the other side limits the yaw moment) or that brakes gently on a soft tyre soon looks like one on a
 slippery road.
 
-Evidence ages and roads change:
+Evidence must last, ages and ends where the road changes:
 
-- the evidence of a wheel is the largest ``mu_used`` of its refreshed samples over about the last
-  ``WINDOW`` [s], inside the present braking (kept as ``BLOCKS`` block maxima, so it reaches back
-  between ``WINDOW * (BLOCKS - 1) / BLOCKS`` and ``WINDOW``); a braking's end clears it;
+- a wheel's used friction counts once it has stayed beyond a class's band for ``buffer_length``
+  refreshed samples in a row (a single buffer mean is noisy: the load transfer reads the deceleration
+  dVx, whose buffer mean carries the speed sensor's noise);
+- a wheel's evidence is the highest floor it earned over about the last ``WINDOW`` [s] of the present
+  braking (``BLOCKS`` block values, so it reaches back between ``WINDOW * (BLOCKS - 1) / BLOCKS`` and
+  ``WINDOW``); a braking's end clears it;
 - a wheel whose brake demand exceeds the force the road returns (``brake_norm - mu_used >
-  SATURATION_MARGIN``: the wheel spins down into its peak) is at the peak of the road it is on now,
-  which may be a new one (a mu jump): its evidence is dropped, and none is taken for ``buffer_length``
-  samples, whose buffer means still mix in the old road.
+  SATURATION_MARGIN``: it spins down into its peak) is at the peak of the road it is on now, which may
+  be a new one (a mu jump): its evidence is dropped, and none is taken for ``buffer_length`` samples,
+  whose buffer means still mix in the old road.
 
-Decided on the foreign suite's dev part (set 7 with the road memory, mean outliers normal / ABS /
-jump / split, prototyped offline on the FMU's recorded estimates with a 1 s sliding maximum): without
-the floor 34.7 / 1.6 / 6.3 / 14.3 %; with it 29.7 / 1.6 / 7.3 / 3.2 % (the high sides of the split
-roads, suv_3400's soft tyre on asphalt 77.9 -> 25 %); a margin of 0.15 instead of 0.1 29.7 / 1.6 /
-11.9 / 2.3 %, a 0.75 s window 29.8 / 1.6 / 7.1 / 4.3 %; the raw ``mu_used`` as the floor instead of
-a class value 34.7 / 1.6 / 6.3 / 14.3 % (the high sides use 0.6-0.8: below the asphalt band).
-Constants are the project's choice; the paper estimates each wheel from its features alone. The
-floor relies on the calibration: a brake gain or pressure reading too high reads as friction used.
+Decided on the foreign suite's dev part (set 7 with the road memory and the offset-trained weights,
+mean outliers normal / ABS / jump / split, `roadmu evaluate --suite foreign --part dev`; noise and
+offsets by `roadmu sweep` over the same runs): without a floor 35.7 / 1.6 / 6.7 / 14.3 %; the floor
+without the persistence rule 30.8 / 1.6 / 7.7 / 3.5 %, but under 3x and 5x sensor noise its ABS runs
+read 19.4 and 50.7 % (6.7 and 14.1 without a floor): the highest of many noisy buffer means crosses
+the snow band on a snow road; with it (shipped) 32.8 / 1.6 / 7.7 / 5.4 %, and at 3x / 5x / 8x noise
+as good as or better than no floor in every family (ABS 6.7 / 13.9 / 21.5 %). Prototyped offline
+first: a margin of 0.15 instead of 0.1 made the jumps worse (11.9 against 7.3 %), a 0.75 s window
+the splits (4.3 against 3.2 %), and the raw ``mu_used`` as the floor instead of a class value did
+nothing (the high sides of the split roads use 0.6-0.8: below the asphalt band). Constants are the
+project's choice; the paper estimates each wheel from its features alone. The floor trusts the
+calibration: a brake gain or a pressure reading too high reads as friction used.
 """
 
 from __future__ import annotations
@@ -36,27 +43,18 @@ from .features import FEATURE_NAMES
 from .road_class import ASPHALT, BOUNDARIES, REFERENCE_MU, SNOW
 
 WINDOW = 1.0  # s, how long a wheel's evidence lasts
-BLOCKS = 4  # block maxima over the window
+BLOCKS = 4  # block values over the window
 SATURATION_MARGIN = 0.1  # 1, brake_norm - mu_used beyond which a wheel is at its road's peak
 ICE_MAX = float(BOUNDARIES[0])  # 1, more than this used: not ice
 SNOW_MAX = float(BOUNDARIES[1])  # 1, more than this used: not snow
 MU_USED = FEATURE_NAMES.index("mu_used")
 BRAKE_NORM = FEATURE_NAMES.index("brake_norm")
-STATE_FIELDS = ("evidence", "age", "settle", "armed")
+STATE_FIELDS = ("evidence", "age", "settle", "runs", "armed")
 
 
 def block_samples(sample_time: float) -> int:
     """Grid samples per block for a ``sample_time`` [s] (at least one)."""
     return max(1, round(WINDOW / BLOCKS / sample_time))
-
-
-def floor_of(evidence: float) -> float:
-    """The smallest estimate [1] that the friction ``evidence`` [1] a wheel used leaves (0: none)."""
-    if evidence >= SNOW_MAX:
-        return REFERENCE_MU[ASPHALT]
-    if evidence >= ICE_MAX:
-        return REFERENCE_MU[SNOW]
-    return 0.0
 
 
 class FrictionFloor:
@@ -65,10 +63,11 @@ class FrictionFloor:
     def __init__(self, sample_time: float, buffer_length: int) -> None:
         """``sample_time`` [s] of the grid and ``buffer_length`` [samples] of the buffer means."""
         self.block_samples = block_samples(sample_time)
-        self.settle_samples = int(buffer_length)
-        self.evidence = [0.0] * (4 * BLOCKS)  # per wheel its BLOCKS block maxima, the newest first
+        self.hold_samples = int(buffer_length)  # settling after a saturation, and the persistence
+        self.evidence = [0.0] * (4 * BLOCKS)  # per wheel its BLOCKS block floors [1], the newest first
         self.age = 0  # grid samples in the newest block
         self.settle = [0] * 4  # per wheel: grid samples left without evidence after a saturation
+        self.runs = [0] * 8  # per wheel: refreshed samples in a row beyond the ice band, beyond snow
         self.armed = False  # a braking is in progress (the state is not the cleared one)
 
     def clear(self) -> None:
@@ -76,6 +75,7 @@ class FrictionFloor:
         self.evidence = [0.0] * (4 * BLOCKS)
         self.age = 0
         self.settle = [0] * 4
+        self.runs = [0] * 8
         self.armed = False
 
     def apply(
@@ -91,24 +91,41 @@ class FrictionFloor:
         self._age_blocks()
         published = list(mu)
         for wheel in range(4):
-            base = BLOCKS * wheel
             if self.settle[wheel]:
                 self.settle[wheel] -= 1
             if updated[wheel]:
-                row = features[wheel]
-                used = row[MU_USED]
-                if row[BRAKE_NORM] - used > SATURATION_MARGIN:
-                    self.evidence[base : base + BLOCKS] = [0.0] * BLOCKS
-                    self.settle[wheel] = self.settle_samples
-                elif not self.settle[wheel] and used > self.evidence[base]:
-                    self.evidence[base] = used
-            floor = floor_of(max(self.evidence[base : base + BLOCKS]))
+                self._take(wheel, features[wheel])
+            base = BLOCKS * wheel
+            floor = max(self.evidence[base : base + BLOCKS])
             if floor > published[wheel]:
                 published[wheel] = floor
         return published
 
+    def _take(self, wheel: int, row: list[float]) -> None:
+        """A refreshed sample of ``wheel``: its saturation drops the evidence, else its used friction
+        counts once it has lasted ``hold_samples`` refreshed samples in a row."""
+        used = row[MU_USED]
+        base, run = BLOCKS * wheel, 2 * wheel
+        if row[BRAKE_NORM] - used > SATURATION_MARGIN:
+            self.evidence[base : base + BLOCKS] = [0.0] * BLOCKS
+            self.settle[wheel] = self.hold_samples
+            self.runs[run] = self.runs[run + 1] = 0
+            return
+        if self.settle[wheel]:
+            return
+        self.runs[run] = self.runs[run] + 1 if used >= ICE_MAX else 0
+        self.runs[run + 1] = self.runs[run + 1] + 1 if used >= SNOW_MAX else 0
+        if self.runs[run + 1] >= self.hold_samples:
+            floor = REFERENCE_MU[ASPHALT]
+        elif self.runs[run] >= self.hold_samples:
+            floor = REFERENCE_MU[SNOW]
+        else:
+            return
+        if floor > self.evidence[base]:
+            self.evidence[base] = floor
+
     def _age_blocks(self) -> None:
-        """One more grid sample: every ``block_samples`` the oldest block maxima give way to new ones."""
+        """One more grid sample: every ``block_samples`` the oldest block floors give way to new ones."""
         self.age += 1
         if self.age < self.block_samples:
             return
