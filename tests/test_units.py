@@ -70,6 +70,7 @@ VEHICLE = {
     "noise_vx": "m/s",
     "noise_omega": "rad/s",
     "noise_p": "bar",
+    "pressure_offset": "bar",
     "noise_seed": None,
     # the car
     "vehicle_mass": "kg",
