@@ -75,7 +75,8 @@ def test_steps_on_the_sample_grid_give_the_1_ms_run_exactly_with_noise(traces, n
 @pytest.mark.xfail(
     strict=True,
     reason="white sensor noise: a 7 ms step samples the 10 ms grid with inputs of other times, hence other "
-    "noise samples (0.29 on split_25); the 1 ms run with another noise seed departs by as much (0.27)",
+    "noise samples; a 1 ms run with another noise seed departs by more (split_25, `python -m "
+    "roadmu.step_dependence`: 0.25 at 7 ms, 0.43 for the other seed)",
 )
 def test_a_step_off_the_sample_grid_stays_within_the_band_with_noise(traces, noisy_reference):
     assert largest_departure(traces["noisy split_25"], PATTERNS["7 ms"], noisy_reference) <= BAND

@@ -13,24 +13,32 @@ from native_helpers import vehicle_trace
 
 from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 from roadmu.estimator.features import FEATURE_NAMES
-from roadmu.estimator.friction_floor import BLOCKS, BRAKE_NORM, MU_USED, WINDOW, FrictionFloor
+from roadmu.estimator.friction_floor import (
+    BLOCKS,
+    BRAKE_NORM,
+    LOCK_SLIP,
+    MU_USED,
+    SLIP,
+    WINDOW,
+    FrictionFloor,
+)
 from roadmu.estimator.inputs import WHEELS
 
 SAMPLE_TIME = 0.01  # s
 BUFFER_LENGTH = 10
 
 
-def _row(used: float, demand: float) -> list[float]:
+def _row(used: float, demand: float, slip: float = 0.1) -> list[float]:
     row = [0.0] * len(FEATURE_NAMES)
-    row[MU_USED], row[BRAKE_NORM] = used, demand
+    row[MU_USED], row[BRAKE_NORM], row[SLIP] = used, demand, slip
     return row
 
 
 def _feed(floor: FrictionFloor, samples, mu=(0.1, 0.1, 0.1, 0.1), braking=True) -> list[list[float]]:
-    """Feed (used, demand) of the front-left wheel per grid sample (the others idle); published mu."""
+    """Feed (used, demand[, slip]) of the front-left wheel per grid sample (the others idle); published mu."""
     out = []
-    for used, demand in samples:
-        rows = [_row(used, demand)] + [_row(0.0, 0.0)] * 3
+    for sample in samples:
+        rows = [_row(*sample)] + [_row(0.0, 0.0)] * 3
         out.append(floor.apply(list(mu), braking, rows, [True, False, False, False]))
     return out
 
@@ -79,6 +87,15 @@ def test_a_saturating_wheel_drops_its_evidence_and_takes_none_for_a_buffer_lengt
     assert all(mu[0] == 0.1 for mu in jump)
     after = _feed(floor, [(0.6, 0.6)] * BUFFER_LENGTH)  # settled: a buffer length of 0.6 is evidence again
     assert [mu[0] for mu in after] == [0.1] * (BUFFER_LENGTH - 1) + [0.9]
+
+
+def test_a_locking_wheel_drops_its_evidence():
+    # A heavy wheel locks on a new road within two samples: brake demand and used friction stay within
+    # the saturation margin (0.08 apart), but its mean slip passes LOCK_SLIP.
+    floor = FrictionFloor(SAMPLE_TIME, BUFFER_LENGTH)
+    assert _feed(floor, [(0.8, 0.8)] * 30)[-1][0] == 0.9
+    locking = _feed(floor, [(0.7, 0.78, LOCK_SLIP - 0.01), (0.7, 0.78, LOCK_SLIP + 0.01)])
+    assert [mu[0] for mu in locking] == [0.9, 0.1]
 
 
 def test_a_braking_end_clears_every_wheels_evidence():

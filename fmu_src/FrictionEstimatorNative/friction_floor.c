@@ -40,14 +40,14 @@ static void age_blocks(FrictionFloor *floor)
     }
 }
 
-/* FrictionFloor._take: a refreshed sample of wheel i; its saturation drops the evidence, else its used
- * friction counts once it has lasted hold_samples refreshed samples in a row. */
+/* FrictionFloor._take: a refreshed sample of wheel i; its saturation or lock drops the evidence, else its
+ * used friction counts once it has lasted hold_samples refreshed samples in a row. */
 static void take(FrictionFloor *floor, int i, const double row[N_FEATURES])
 {
     const double used = row[FEATURE_MU_USED];
     double value;
     int b;
-    if (row[FEATURE_BRAKE_NORM] - used > FLOOR_SATURATION_MARGIN) {
+    if (row[FEATURE_BRAKE_NORM] - used > FLOOR_SATURATION_MARGIN || row[FEATURE_SLIP] > FLOOR_LOCK_SLIP) {
         for (b = 0; b < FLOOR_BLOCKS; b++) floor->evidence[i][b] = 0.0;
         floor->settle[i] = floor->hold_samples;
         floor->runs[i][0] = floor->runs[i][1] = 0;

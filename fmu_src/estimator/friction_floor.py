@@ -21,7 +21,11 @@ Evidence must last, ages and ends where the road changes:
 - a wheel whose brake demand exceeds the force the road returns (``brake_norm - mu_used >
   SATURATION_MARGIN``: it spins down into its peak) is at the peak of the road it is on now, which may
   be a new one (a mu jump): its evidence is dropped, and none is taken for ``buffer_length`` samples,
-  whose buffer means still mix in the old road.
+  whose buffer means still mix in the old road. So is a locking wheel (mean slip > ``LOCK_SLIP``): a
+  wheel that stands still reads its brake's capacity as ``mu_used``, not the road's force, and a heavy
+  wheel can lock on a new road so fast that its buffer means never show the saturation (the dev
+  part's suv_3400 at its jump to ice: brake_norm - mu_used at most 0.093 while the front wheels locked
+  within 20 ms; without the lock rule they kept asphalt's floor for 0.8 s on ice).
 
 Decided on the foreign suite's dev part (set 7 with the road memory and the offset-trained weights,
 mean outliers normal / ABS / jump / split, `roadmu evaluate --suite foreign --part dev`; noise and
@@ -29,7 +33,8 @@ offsets by `roadmu sweep` over the same runs): without a floor 35.7 / 1.6 / 6.7 
 without the persistence rule 30.8 / 1.6 / 7.7 / 3.5 %, but under 3x and 5x sensor noise its ABS runs
 read 19.4 and 50.7 % (6.7 and 14.1 without a floor): the highest of many noisy buffer means crosses
 the snow band on a snow road; with it (shipped) 32.8 / 1.6 / 7.7 / 5.4 %, and at 3x / 5x / 8x noise
-as good as or better than no floor in every family (ABS 6.7 / 13.9 / 21.5 %). Prototyped offline
+as good as or better than no floor in every family (ABS 6.7 / 13.9 / 21.5 %); the lock rule then
+took the jumps from 7.7 to 7.3 % (suv_3400 19.7 -> 18.0), nothing else moved. Prototyped offline
 first: a margin of 0.15 instead of 0.1 made the jumps worse (11.9 against 7.3 %), a 0.75 s window
 the splits (4.3 against 3.2 %), and the raw ``mu_used`` as the floor instead of a class value did
 nothing (the high sides of the split roads use 0.6-0.8: below the asphalt band). Constants are the
@@ -45,9 +50,11 @@ from .road_class import ASPHALT, BOUNDARIES, REFERENCE_MU, SNOW
 WINDOW = 1.0  # s, how long a wheel's evidence lasts
 BLOCKS = 4  # block values over the window
 SATURATION_MARGIN = 0.1  # 1, brake_norm - mu_used beyond which a wheel is at its road's peak
+LOCK_SLIP = 0.5  # 1, a mean slip beyond this: the wheel is locking
 ICE_MAX = float(BOUNDARIES[0])  # 1, more than this used: not ice
 SNOW_MAX = float(BOUNDARIES[1])  # 1, more than this used: not snow
 MU_USED = FEATURE_NAMES.index("mu_used")
+SLIP = FEATURE_NAMES.index("slip")
 BRAKE_NORM = FEATURE_NAMES.index("brake_norm")
 STATE_FIELDS = ("evidence", "age", "settle", "runs", "armed")
 
@@ -106,7 +113,7 @@ class FrictionFloor:
         counts once it has lasted ``hold_samples`` refreshed samples in a row."""
         used = row[MU_USED]
         base, run = BLOCKS * wheel, 2 * wheel
-        if row[BRAKE_NORM] - used > SATURATION_MARGIN:
+        if row[BRAKE_NORM] - used > SATURATION_MARGIN or row[SLIP] > LOCK_SLIP:
             self.evidence[base : base + BLOCKS] = [0.0] * BLOCKS
             self.settle[wheel] = self.hold_samples
             self.runs[run] = self.runs[run + 1] = 0

@@ -144,10 +144,12 @@ def _feature_lines() -> list[str]:
         _define(
             "FLOOR_SATURATION_MARGIN", friction_floor.SATURATION_MARGIN, "brake_norm - mu_used at the peak"
         ),
+        _define("FLOOR_LOCK_SLIP", friction_floor.LOCK_SLIP, "a mean slip beyond this: the wheel is locking"),
         _define("FLOOR_ICE_MAX", friction_floor.ICE_MAX, "more used than this: not ice"),
         _define("FLOOR_SNOW_MAX", friction_floor.SNOW_MAX, "more used than this: not snow"),
         _define("FLOOR_SNOW_MU", road_class.REFERENCE_MU[road_class.SNOW], "the floor beyond ice"),
         _define("FLOOR_ASPHALT_MU", road_class.REFERENCE_MU[road_class.ASPHALT], "the floor beyond snow"),
+        _define("FEATURE_SLIP", friction_floor.SLIP, "index of the mean slip among the features"),
         _define("FEATURE_MU_USED", friction_floor.MU_USED, "index of mu_used among the features"),
         _define("FEATURE_BRAKE_NORM", friction_floor.BRAKE_NORM, "index of brake_norm among the features"),
     ]
