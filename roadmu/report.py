@@ -304,8 +304,8 @@ def _split_check(scenario: Scenario, score: RunScore) -> Check:
     )
 
 
-def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportContext) -> str:
-    """The whole report as Markdown."""
+def _header_lines(evaluation: Evaluation, context: ReportContext) -> list[str]:
+    """The report's title, what was run, the default input set and the weights' provenance."""
     out = ["# roadmu evaluation: the paper's section III on the open pipeline", ""]
     out.append(
         f"Closed-loop co-simulation of `{context.vehicle_fmu.name}` and `{context.estimator_fmu.name}` "
@@ -340,7 +340,12 @@ def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportCo
         out += [f"- `{name}`: {text}" for name, text in context.weight_training.items()]
     if context.wall_time is not None:
         out += ["", f"Wall time of this evaluation: {context.wall_time:.1f} s."]
+    return out
 
+
+def render_report(evaluation: Evaluation, paper: PaperResults, context: ReportContext) -> str:
+    """The whole report as Markdown."""
+    out = _header_lines(evaluation, context)
     for n in target_sets(evaluation):
         out += _targets_section(target_checks(evaluation, paper, n), n)
     if len(evaluation.estimators) > 1:
