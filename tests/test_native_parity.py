@@ -61,6 +61,49 @@ def test_every_catalogue_scenario_in_one_cosimulation(fmu_dir, vehicle_fmu):
         assert scenario["valid_share"] > 0 and scenario["estimated"], f"{name} did not estimate"
 
 
+# Foreign dev runs, each estimator told the vehicle's own calibration: a heavy car whose front wheels
+# lock at a mu jump (the friction floor's lock rule), a split road (the floor on the high side) and
+# Burckhardt ice (the road memory passing the fronts' ice readings to the rear wheels).
+FOREIGN_RUNS = ["suv_3400_jump_asphalt_ice_70", "estate_2000_split_asphalt_ice_50", "hatch_1300_ice_30"]
+
+
+def test_foreign_runs_with_their_vehicles_calibration(fmu_dir, vehicle_fmu):
+    result = run_fresh(
+        f"""
+        import json
+        import numpy as np
+        from roadmu.cosim import Component, CoSimulation
+        from roadmu.estimator.calibration import CALIBRATION_NAMES
+        from roadmu.scenarios.foreign import estimator_calibration, foreign_suite
+
+        suite = foreign_suite()
+        fmus = [Component({str(vehicle_fmu)!r}, name="VehicleDynamics"),
+                {str(fmu_dir / "FrictionEstimator.fmu")!r}, {str(fmu_dir / "FrictionEstimatorNative.fmu")!r}]
+        report = {{}}
+        with CoSimulation(fmus, step=1e-3) as cosim:
+            native = [s for s in cosim.slaves if s.name == "FrictionEstimatorNative"][0]
+            outputs = [v.name for v in native.outputs]
+            for name in {FOREIGN_RUNS!r}:
+                scenario = suite.scenarios[name]
+                calibration = estimator_calibration(scenario, set(CALIBRATION_NAMES))
+                parameters = {{"VehicleDynamics": scenario.parameters, "FrictionEstimator": calibration,
+                               "FrictionEstimatorNative": calibration}}
+                run = cosim.run(scenario.duration, scenario.signals, parameters)
+                report[name] = {{
+                    "difference": max(float(np.abs(run[o].astype(float)
+                                                   - run["FrictionEstimatorNative." + o].astype(float)).max())
+                                      for o in outputs),
+                    "lowest": float(min(run["mu_hat_" + w].min() for w in ("fl", "fr", "rl", "rr"))),
+                }}
+        print(json.dumps(report))
+        """
+    )
+    assert sorted(result) == sorted(FOREIGN_RUNS)
+    for name, run in result.items():
+        assert run["difference"] <= TOLERANCE, f"{name}: the estimators differ by {run['difference']}"
+        assert run["lowest"] < 0.2, f"{name}: no wheel ever read ice"  # both FMUs estimated the ice
+
+
 PARAMETER_SETS = [
     {},
     {"input_set": 4, "buffer_length": 8},
