@@ -10,7 +10,7 @@ from training_support import write_fleet_grid
 from roadmu.calibration import CALIBRATION_NAMES
 from roadmu.estimator.inputs import WHEELS
 from roadmu.scenarios.catalogue import vehicle_default
-from roadmu.training.fleet import GRAVITY, FleetError, load_fleet
+from roadmu.training.fleet import FLEET_PATH, GRAVITY, FleetError, load_fleet
 from roadmu.training.grid import GridError, load_grid
 
 
@@ -118,6 +118,20 @@ def test_a_malformed_fleet_range_is_named(tmp_path):
     with pytest.raises(GridError, match="vehicle.wheel_radius must be"):
         load_grid(path)
     with pytest.raises(FleetError, match="vehicle.wheel_radius"):
+        load_fleet(fleet_file)
+
+
+@pytest.mark.parametrize(
+    ("shipped_entry", "bad_entry"),
+    [("pressure_offset = 4.0", "pressure_offset = -4.0"), ("radius_error = 0.02", 'radius_error = "2 %"')],
+)
+def test_a_malformed_per_run_error_is_named(tmp_path, shipped_entry, bad_entry):
+    shipped = FLEET_PATH.read_text()
+    assert shipped_entry in shipped
+    fleet_file = tmp_path / "fleet.toml"
+    fleet_file.write_text(shipped.replace(shipped_entry, bad_entry, 1))
+    key = shipped_entry.split(" = ")[0]
+    with pytest.raises(FleetError, match=f"run.{key} must be a number >= 0"):
         load_fleet(fleet_file)
 
 

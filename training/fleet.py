@@ -227,6 +227,20 @@ def read_vehicle_file(path: str | Path) -> dict[str, float | int]:
     return check_vehicle_parameters(data, str(path))
 
 
+def _run_share(data: Mapping, path: Path, key: str) -> float:
+    """A [run] half-width (``key`` +/- this, drawn per run): a finite number >= 0, 0 when absent."""
+    value = data.get("run", {}).get(key, 0.0)
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int | float)
+        or not (math.isfinite(value) and value >= 0)
+    ):
+        raise FleetError(
+            f"{path}: run.{key} must be a number >= 0 (the half-width of a uniform draw), got {value!r}"
+        )
+    return float(value)
+
+
 def load_fleet(path: str | Path = FLEET_PATH, around: Mapping[str, object] | None = None) -> Fleet:
     """Read fleet.toml and sample its vehicles; with ``around`` (VehicleDynamics parameters of a
     car) the fleet is drawn around that car and the car itself is the reference."""
@@ -259,7 +273,7 @@ def load_fleet(path: str | Path = FLEET_PATH, around: Mapping[str, object] | Non
         members=tuple(members),
         reference_share=share,
         reference_mass_factor=(float(low), float(high)),
-        radius_error=float(data.get("run", {}).get("radius_error", 0.0)),
-        pressure_offset=float(data.get("run", {}).get("pressure_offset", 0.0)),
+        radius_error=_run_share(data, path, "radius_error"),
+        pressure_offset=_run_share(data, path, "pressure_offset"),
         source=source + b"\naround " + around_bytes,
     )
