@@ -324,7 +324,7 @@ def _header_lines(evaluation: Evaluation, context: ReportContext) -> list[str]:
         "chosen on the foreign-vehicle suite's dev part, never on this catalogue or the suite's test part). "
         "Its estimates are the network's raised by the friction floor (a wheel that has used more friction "
         "than a road class allows is not on it; fmu_src/estimator/friction_floor.py) and lowered by the road "
-        "memory (a rear wheel takes its front wheel's ice reading of the same road; road_memory.py); the "
+        "memory (a rear wheel takes its front wheel's ice reading and floor of the same road; road_memory.py); the "
         "paper's sets 4-6 are their networks alone.",
     ]
     if context.weights_status:

@@ -1,7 +1,8 @@
 """Input set 7's road memory (road_memory.py): a rear wheel reports the lower of its own estimate and
 its same-side front wheel's ice reading of the road under it, one wheelbase after the front wheel read
-it. Closed forms at constant speed: the rear wheel takes the front's ice reading after L / v, within one
-bin of road; the sides stay apart; higher front readings never move a rear wheel."""
+it, and at least the front's friction floor there. Closed forms at constant speed: the rear wheel takes
+the front's ice reading (and floor) after L / v, within one bin of road; the sides stay apart; higher
+front readings never move a rear wheel, only floors lift it."""
 
 from __future__ import annotations
 
@@ -14,9 +15,14 @@ SAMPLE_TIME = 0.01  # s
 WHEELBASE = 2.8  # m
 
 
-def _drive(memory: RoadMemory, speed: float, seconds: float, mu) -> list[list[float]]:
-    """Feed ``mu(t)`` [fl, fr, rl, rr] at constant ``speed`` [m/s]; the published estimates per sample."""
-    return [memory.follow(mu(k * SAMPLE_TIME), speed) for k in range(round(seconds / SAMPLE_TIME))]
+def _drive(memory: RoadMemory, speed: float, seconds: float, mu, floors=None) -> list[list[float]]:
+    """Feed ``mu(t)`` [fl, fr, rl, rr] (and the wheels' ``floors(t)``, none by default) at constant
+    ``speed`` [m/s]; the published estimates per sample."""
+    floors = floors or (lambda t: [0.0] * 4)
+    return [
+        memory.follow(mu(k * SAMPLE_TIME), speed, floors(k * SAMPLE_TIME))
+        for k in range(round(seconds / SAMPLE_TIME))
+    ]
 
 
 @pytest.mark.parametrize("speed", [5.0, 13.9, 30.0])
@@ -39,6 +45,25 @@ def test_the_front_wheels_and_higher_readings_never_change():
     # Front-left reads snow (0.3: not ice evidence), front-right asphalt over a rear-right on snow.
     published = _drive(memory, 10.0, 3.0, lambda t: [0.3, 0.9, 0.9, 0.35])
     assert all(mu == [0.3, 0.9, 0.9, 0.35] for mu in published)
+
+
+@pytest.mark.parametrize("speed", [5.0, 13.9, 30.0])
+def test_the_rear_wheel_takes_the_front_wheels_floor_one_wheelbase_later(speed):
+    memory = RoadMemory(WHEELBASE, SAMPLE_TIME, 0.9)
+    onset = 1.0  # s: from here the front-left wheel has a floor of 0.9 (its estimate 0.9 too); the
+    # rear-left's own estimate reads snow. The front's *estimate* alone never lifts a rear wheel.
+    published = _drive(
+        memory,
+        speed,
+        4.0,
+        lambda t: [0.9, 0.9, 0.35, 0.35],
+        lambda t: [0.9 if t >= onset else 0.0, 0.0, 0.0, 0.0],
+    )
+    first = next(k for k, mu in enumerate(published) if mu[2] > 0.35)
+    delay = first * SAMPLE_TIME - onset
+    assert delay == pytest.approx(WHEELBASE / speed, abs=BIN_LENGTH / speed + 2 * SAMPLE_TIME)
+    assert all(mu[2] == 0.9 for mu in published[first:])
+    assert all(mu[3] == 0.35 for mu in published)  # the right front has no floor: its rear keeps snow
 
 
 def test_a_rear_wheel_reading_lower_than_the_fronts_ice_keeps_its_own():

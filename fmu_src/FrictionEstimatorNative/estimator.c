@@ -79,14 +79,17 @@ static void road_memory_init(RoadMemory *m, const EstimatorParams *p, int physic
     if (!(m->size <= ROAD_BINS_MAX)) m->size = ROAD_BINS_MAX; /* a NaN wheelbase: refused by the checks */
     m->distance = 0.0;
     m->filled = -1;
-    for (k = 0; k < ROAD_BINS_MAX; k++) m->front[k][0] = m->front[k][1] = p->mu_default;
+    for (k = 0; k < ROAD_BINS_MAX; k++) {
+        m->front[k][0] = m->front[k][1] = p->mu_default;
+        m->front_floor[k][0] = m->front_floor[k][1] = 0.0;
+    }
 }
 
-/* road_memory.py RoadMemory.follow: record the front estimates of mu (the floored network estimates) at
- * this sample, publish into mu_hat the rear ones lowered to the same-side front's ice reading of the road
- * under them. */
+/* road_memory.py RoadMemory.follow: record the front estimates of mu (the floored network estimates) and
+ * the front floors at this sample, publish into mu_hat the rear ones lowered to the same-side front's ice
+ * reading of the road under them and raised to the front's floor there. */
 static void road_memory_follow(RoadMemory *m, double wheelbase, double sample_time, const double mu[N_WHEELS],
-                               double vx, double mu_hat[N_WHEELS])
+                               const double floors[N_WHEELS], double vx, double mu_hat[N_WHEELS])
 {
     long long current, k;
     double behind;
@@ -98,14 +101,17 @@ static void road_memory_follow(RoadMemory *m, double wheelbase, double sample_ti
     for (k = m->filled + 1 > current - m->size + 1 ? m->filled + 1 : current - m->size + 1; k <= current; k++) {
         m->front[k % m->size][0] = mu[0];
         m->front[k % m->size][1] = mu[1];
+        m->front_floor[k % m->size][0] = floors[0];
+        m->front_floor[k % m->size][1] = floors[1];
     }
     m->filled = current;
     behind = m->distance - wheelbase;
     if (behind < 0.0) return;
     k = (long long)floor(behind / ROAD_BIN_LENGTH) % m->size;
     for (side = 0; side < 2; side++) {
-        const double front = m->front[k][side];
+        const double front = m->front[k][side], floor_value = m->front_floor[k][side];
         if (front < ROAD_ICE_MAX && front < mu_hat[2 + side]) mu_hat[2 + side] = front;
+        if (floor_value > mu_hat[2 + side]) mu_hat[2 + side] = floor_value;
     }
 }
 
@@ -189,8 +195,8 @@ int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHE
         double floored[N_WHEELS];
         friction_floor_apply(&est->floor, est->mu_net, fs->braking, (const double(*)[N_FEATURES])fs->features,
                              fs->updated, floored);
-        road_memory_follow(&est->memory, est->params.wheelbase, est->params.sample_time, floored, sample->vx,
-                           est->mu_hat);
+        road_memory_follow(&est->memory, est->params.wheelbase, est->params.sample_time, floored,
+                           est->floor.floors, sample->vx, est->mu_hat);
     }
     for (i = 0; i < N_WHEELS; i++)
         est->road_class[i] = est->estimated[i] ? road_class_of(est->mu_hat[i]) : ROAD_CLASS_UNKNOWN;

@@ -46,6 +46,7 @@ typedef struct {
     double distance;       /* [m] travelled since the first sample */
     long long filled;      /* the last bin written (absolute index); -1 before */
     double front[ROAD_BINS_MAX][2]; /* per bin: the fl and fr estimates [1] */
+    double front_floor[ROAD_BINS_MAX][2]; /* per bin: the fl and fr friction floors [1] (0: none) */
 } RoadMemory;
 
 /* Plain data: a byte copy is a complete snapshot (the network is looked up by input_set). */

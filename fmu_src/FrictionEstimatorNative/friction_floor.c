@@ -70,7 +70,10 @@ void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int b
                           double published[N_WHEELS])
 {
     int i, b;
-    for (i = 0; i < N_WHEELS; i++) published[i] = mu[i];
+    for (i = 0; i < N_WHEELS; i++) {
+        published[i] = mu[i];
+        floor->floors[i] = 0.0;
+    }
     if (!floor->active) return;
     if (!braking) {
         if (floor->armed) clear(floor);
@@ -85,6 +88,7 @@ void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int b
         value = floor->evidence[i][0];
         for (b = 1; b < FLOOR_BLOCKS; b++)
             if (floor->evidence[i][b] > value) value = floor->evidence[i][b];
+        floor->floors[i] = value;
         if (value > published[i]) published[i] = value;
     }
 }

@@ -14,12 +14,14 @@ typedef struct {
     int settle[N_WHEELS];                    /* grid samples left without evidence after a saturation */
     int runs[N_WHEELS][2];                   /* refreshed samples in a row beyond the ice band, beyond snow */
     int armed;                               /* a braking is in progress */
+    double floors[N_WHEELS];                 /* [1] each wheel's floor at the last sample (0: none) */
 } FrictionFloor;
 
 void friction_floor_init(FrictionFloor *floor, int active, double sample_time, int buffer_length);
 
 /* FrictionFloor.apply: take this grid sample's evidence (the feature rows of the updated wheels) and
- * write into `published` the estimates `mu` raised to each wheel's floor. */
+ * write into `published` the estimates `mu` raised to each wheel's floor (kept in `floors` for the road
+ * memory). */
 void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int braking,
                           const double (*features)[N_FEATURES], const int updated[N_WHEELS],
                           double published[N_WHEELS]);

@@ -7,7 +7,7 @@ eq. 5 network (network.py). Outputs, per wheel (fl, fr, rl, rr):
 - ``mu_hat`` [1]: the latest estimate, held outside the braking window; ``mu_default`` before the
   first estimate of that wheel; at input set 7 raised to the class the wheel's recently used
   friction leaves (friction_floor.py), then a rear wheel's lowered to its same-side front wheel's
-  ice reading of the road under it (road_memory.py);
+  ice reading of the road under it and raised to that front wheel's floor there (road_memory.py);
 - ``valid``: True while the estimate is backed by the current braking, i.e. a braking is in
   progress, the wheel got an estimate since its onset, and the wheel's last ``buffer_length``
   samples and its present sample are all usable, and the wheel is in domain;
@@ -153,7 +153,7 @@ class FrictionEstimator(PerWheelEstimator):
             published = self.mu_net
         else:
             floored = self.floor.apply(self.mu_net, extractor.braking, extractor.feature_rows(), updated)
-            published = self.road_memory.follow(floored, sample.vx)
+            published = self.road_memory.follow(floored, sample.vx, self.floor.floors)
         if refreshed or published != self._mu_hat:
             self._mu_hat = list(published)
             self._road_class = [

@@ -76,6 +76,7 @@ class FrictionFloor:
         self.settle = [0] * 4  # per wheel: grid samples left without evidence after a saturation
         self.runs = [0] * 8  # per wheel: refreshed samples in a row beyond the ice band, beyond snow
         self.armed = False  # a braking is in progress (the state is not the cleared one)
+        self.floors = [0.0] * 4  # each wheel's floor [1] at the last sample (0: none); not state
 
     def clear(self) -> None:
         """Forget every wheel's evidence (a braking ended)."""
@@ -89,21 +90,24 @@ class FrictionFloor:
         self, mu: list[float], braking: bool, features: list[list[float]], updated: list[bool]
     ) -> list[float]:
         """Take this grid sample's evidence (``features`` rows of the ``updated`` wheels) and return
-        ``mu`` [fl, fr, rl, rr] raised to each wheel's floor. Outside braking: cleared, ``mu`` as is."""
+        ``mu`` [fl, fr, rl, rr] raised to each wheel's floor (``floors`` keeps them for the road
+        memory). Outside braking: cleared, ``mu`` as is."""
         if not braking:
             if self.armed:
                 self.clear()
+            self.floors = [0.0] * 4
             return mu
         self.armed = True
         self._age_blocks()
         published = list(mu)
+        floors = self.floors = [0.0] * 4
         for wheel in range(4):
             if self.settle[wheel]:
                 self.settle[wheel] -= 1
             if updated[wheel]:
                 self._take(wheel, features[wheel])
             base = BLOCKS * wheel
-            floor = max(self.evidence[base : base + BLOCKS])
+            floor = floors[wheel] = max(self.evidence[base : base + BLOCKS])
             if floor > published[wheel]:
                 published[wheel] = floor
         return published

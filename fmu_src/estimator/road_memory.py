@@ -6,15 +6,23 @@ of the brake force). The car's own geometry says where that evidence applies nex
 the same side reaches the same patch of road after the car has travelled one ``wheelbase``. So while
 the same-side front wheel read ice there (its estimate below the ice band's upper edge, 0.2, the
 ``road_class`` boundary), a rear wheel reports the lower of its own estimate and the front's; otherwise
-its own. Ice evidence only: a front wheel's higher readings never move a rear wheel (on the foreign
+its own. Ice evidence only: a front wheel's higher readings never lower a rear wheel (on the foreign
 suite's dev part, carrying snow readings too gained on normal runs but made asphalt and split runs up
 to 1.6 points worse; ice readings alone made no run more than 0.5 points worse).
+
+What travels upward is the front wheel's friction floor (friction_floor.py), not its estimate: the
+friction the front tyre has used there is a lower bound of that patch's peak, so the rear wheel reports
+at least the front's floor. It lifts rear wheels that brake too gently to see their road: a car whose
+brakes favour the front axle (the dev part's suv_3400 on asphalt: 54.3 / 60.8 -> 44.4 / 28.7 %) and
+the rear of a split road's high side (estate_2000 9.8 -> 0.7 %). Dev part, set 7 mean outliers normal /
+ABS / jump / split: 32.8 / 1.6 / 7.3 / 5.4 -> 30.2 / 1.6 / 7.0 / 1.8 %, no run worse, and better or
+equal at 3-8x sensor noise, -3 to +5 bar pressure offsets and 20 % pressure gain errors.
 
 The memory is a ring of ``BIN_LENGTH`` bins of road behind the front axle, the distance travelled
 integrated from the vehicle speed at every point of the sample grid (``vx * sample_time``, ``vx`` floored
 at 0); each bin holds the front wheels' estimates from the last sample in it (bins the car skipped at
-speed get that sample's too). Wheelbases beyond ``WHEELBASE_MAX`` switch it off (the C twin sizes its
-ring by it). Constants are the project's choice; the paper estimates each wheel alone.
+speed get that sample's too), and their floors. Wheelbases beyond ``WHEELBASE_MAX`` switch it off (the
+C twin sizes its ring by it). Constants are the project's choice; the paper estimates each wheel alone.
 """
 
 from __future__ import annotations
@@ -26,7 +34,7 @@ from .road_class import BOUNDARIES
 BIN_LENGTH = 0.05  # m of road per bin
 WHEELBASE_MAX = 10.0  # m, longer wheelbases leave the memory off
 ICE_MAX = float(BOUNDARIES[0])  # 1, a front estimate below this is ice evidence
-STATE_FIELDS = ("distance", "filled", "front")
+STATE_FIELDS = ("distance", "filled", "front", "front_floor")
 
 
 def bins(wheelbase: float) -> int:
@@ -46,11 +54,13 @@ class RoadMemory:
         self.distance = 0.0  # m travelled since the first sample
         self.filled = -1  # the last bin written (absolute index)
         self.front = [float(mu_default)] * (2 * self.size)  # per bin: fl, fr
+        self.front_floor = [0.0] * (2 * self.size)  # per bin: the fl, fr friction floors (0: none)
 
-    def follow(self, mu: list[float], vx: float) -> list[float]:
-        """Record the front estimates of ``mu`` [fl, fr, rl, rr] at this sample (speed ``vx`` [m/s]) and
-        return the published estimates: the rear ones lowered to the same-side front's ice reading of
-        the road under them. Switched off (an overlong wheelbase), it records nothing."""
+    def follow(self, mu: list[float], vx: float, floors: list[float]) -> list[float]:
+        """Record the front estimates of ``mu`` [fl, fr, rl, rr] and the front ``floors`` [1] (four wheels,
+        friction_floor.py) at this sample (speed ``vx`` [m/s]) and return the published estimates: the
+        rear ones lowered to the same-side front's ice reading of the road under them and raised to the
+        front's floor there. Switched off (an overlong wheelbase), it records nothing."""
         if not self.active:
             return mu
         self.distance += (vx if vx > 0.0 else 0.0) * self.sample_time
@@ -59,6 +69,8 @@ class RoadMemory:
             j = 2 * (k % self.size)
             self.front[j] = mu[0]
             self.front[j + 1] = mu[1]
+            self.front_floor[j] = floors[0]
+            self.front_floor[j + 1] = floors[1]
         self.filled = current
         behind = self.distance - self.wheelbase
         if behind < 0.0:
@@ -69,4 +81,7 @@ class RoadMemory:
             front = self.front[j + side]
             if front < ICE_MAX and front < published[2 + side]:
                 published[2 + side] = front
+            floor = self.front_floor[j + side]
+            if floor > published[2 + side]:
+                published[2 + side] = floor
         return published
