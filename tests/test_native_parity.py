@@ -24,41 +24,60 @@ from roadmu.training.config import TrainConfig
 NATIVE_SOURCE = REPO_ROOT / "fmu_src" / "FrictionEstimatorNative"
 
 
-def test_every_catalogue_scenario_in_one_cosimulation(fmu_dir, vehicle_fmu):
-    # Both estimators in one CoSimulation, connected by name to the vehicle: the Python FMU's outputs
-    # keep their names, the native ones are prefixed "FrictionEstimatorNative.".
-    result = run_fresh(
-        f"""
-        import json
-        import numpy as np
-        from roadmu.cosim import Component, CoSimulation
-        from roadmu.scenarios import load_catalogue
+# Runs in a fresh process: both estimators in one CoSimulation, connected by name to the vehicle (the
+# Python FMU's outputs keep their names, the native ones are prefixed "FrictionEstimatorNative.").
+# ``runs`` is Python code giving (name, scenario, the estimators' parameters) triples.
+BOTH_ESTIMATORS = """
+import json
+import numpy as np
+from roadmu.cosim import Component, CoSimulation
+from roadmu.estimator.calibration import CALIBRATION_NAMES
+from roadmu.scenarios import load_catalogue
+from roadmu.scenarios.foreign import estimator_calibration, foreign_suite
 
-        fmus = [Component({str(vehicle_fmu)!r}, name="VehicleDynamics"),
-                {str(fmu_dir / "FrictionEstimator.fmu")!r}, {str(fmu_dir / "FrictionEstimatorNative.fmu")!r}]
-        report = {{}}
-        with CoSimulation(fmus, step=1e-3) as cosim:
-            native = [s for s in cosim.slaves if s.name == "FrictionEstimatorNative"][0]
-            outputs = [v.name for v in native.outputs]
-            for name, scenario in load_catalogue().items():
-                run = cosim.run(scenario.duration, scenario.signals, {{"VehicleDynamics": scenario.parameters}})
-                report[name] = {{
-                    "difference": {{o: float(np.abs(run[o].astype(float)
-                                                   - run["FrictionEstimatorNative." + o].astype(float)).max())
-                                    for o in outputs}},
-                    "rows": len(run), "valid_share": float(run["mu_valid_fl"].mean()),
-                    "estimated": bool((run["road_class_fl"] > 0).any()),
-                    "unconnected": cosim.unconnected_inputs,
-                }}
-        print(json.dumps(report))
-        """
-    )
-    assert len(result) >= 12
-    for name, scenario in result.items():
-        assert scenario["unconnected"] == {}, name
-        worst = max(scenario["difference"].items(), key=lambda item: item[1])
+fmus = [Component({vehicle!r}, name="VehicleDynamics"), {python!r}, {native!r}]
+report = {{}}
+with CoSimulation(fmus, step=1e-3) as cosim:
+    native = [s for s in cosim.slaves if s.name == "FrictionEstimatorNative"][0]
+    outputs = [v.name for v in native.outputs]
+    for name, scenario, calibration in {runs}:
+        parameters = {{"VehicleDynamics": scenario.parameters, "FrictionEstimator": calibration,
+                       "FrictionEstimatorNative": calibration}}
+        run = cosim.run(scenario.duration, scenario.signals, parameters)
+        report[name] = {{
+            "difference": {{o: float(np.abs(run[o].astype(float)
+                                           - run["FrictionEstimatorNative." + o].astype(float)).max())
+                            for o in outputs}},
+            "valid_share": float(run["mu_valid_fl"].mean()),
+            "estimated": bool((run["road_class_fl"] > 0).any()),
+            "lowest": float(min(run["mu_hat_" + w].min() for w in ("fl", "fr", "rl", "rr"))),
+            "unconnected": cosim.unconnected_inputs,
+        }}
+print(json.dumps(report))
+"""
+
+
+def _both_estimators(fmu_dir, vehicle_fmu, runs: str) -> dict:
+    """Per run: each output's largest difference between the two FMUs, and what the run estimated."""
+    fmus = {
+        "python": str(fmu_dir / "FrictionEstimator.fmu"),
+        "native": str(fmu_dir / "FrictionEstimatorNative.fmu"),
+    }
+    return run_fresh(BOTH_ESTIMATORS.format(vehicle=str(vehicle_fmu), runs=runs, **fmus))
+
+
+def _assert_identical(result: dict) -> None:
+    for name, run in result.items():
+        assert run["unconnected"] == {}, name
+        worst = max(run["difference"].items(), key=lambda item: item[1])
         assert worst[1] <= TOLERANCE, f"{name}: {worst[0]} differs by {worst[1]}"
-        assert scenario["valid_share"] > 0 and scenario["estimated"], f"{name} did not estimate"
+        assert run["valid_share"] > 0 and run["estimated"], f"{name} did not estimate"
+
+
+def test_every_catalogue_scenario_in_one_cosimulation(fmu_dir, vehicle_fmu):
+    result = _both_estimators(fmu_dir, vehicle_fmu, "((n, s, {}) for n, s in load_catalogue().items())")
+    assert len(result) >= 12
+    _assert_identical(result)
 
 
 # Foreign dev runs, each estimator told the vehicle's own calibration: a heavy car whose front wheels
@@ -68,39 +87,14 @@ FOREIGN_RUNS = ["suv_3400_jump_asphalt_ice_70", "estate_2000_split_asphalt_ice_5
 
 
 def test_foreign_runs_with_their_vehicles_calibration(fmu_dir, vehicle_fmu):
-    result = run_fresh(
-        f"""
-        import json
-        import numpy as np
-        from roadmu.cosim import Component, CoSimulation
-        from roadmu.estimator.calibration import CALIBRATION_NAMES
-        from roadmu.scenarios.foreign import estimator_calibration, foreign_suite
-
-        suite = foreign_suite()
-        fmus = [Component({str(vehicle_fmu)!r}, name="VehicleDynamics"),
-                {str(fmu_dir / "FrictionEstimator.fmu")!r}, {str(fmu_dir / "FrictionEstimatorNative.fmu")!r}]
-        report = {{}}
-        with CoSimulation(fmus, step=1e-3) as cosim:
-            native = [s for s in cosim.slaves if s.name == "FrictionEstimatorNative"][0]
-            outputs = [v.name for v in native.outputs]
-            for name in {FOREIGN_RUNS!r}:
-                scenario = suite.scenarios[name]
-                calibration = estimator_calibration(scenario, set(CALIBRATION_NAMES))
-                parameters = {{"VehicleDynamics": scenario.parameters, "FrictionEstimator": calibration,
-                               "FrictionEstimatorNative": calibration}}
-                run = cosim.run(scenario.duration, scenario.signals, parameters)
-                report[name] = {{
-                    "difference": max(float(np.abs(run[o].astype(float)
-                                                   - run["FrictionEstimatorNative." + o].astype(float)).max())
-                                      for o in outputs),
-                    "lowest": float(min(run["mu_hat_" + w].min() for w in ("fl", "fr", "rl", "rr"))),
-                }}
-        print(json.dumps(report))
-        """
+    runs = (
+        f"((n, foreign_suite().scenarios[n], estimator_calibration(foreign_suite().scenarios[n], "
+        f"set(CALIBRATION_NAMES))) for n in {FOREIGN_RUNS!r})"
     )
+    result = _both_estimators(fmu_dir, vehicle_fmu, runs)
     assert sorted(result) == sorted(FOREIGN_RUNS)
+    _assert_identical(result)
     for name, run in result.items():
-        assert run["difference"] <= TOLERANCE, f"{name}: the estimators differ by {run['difference']}"
         assert run["lowest"] < 0.2, f"{name}: no wheel ever read ice"  # both FMUs estimated the ice
 
 
