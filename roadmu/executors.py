@@ -24,12 +24,14 @@ from __future__ import annotations
 
 import atexit
 import concurrent.futures
+import hashlib
 import multiprocessing
-import shutil
-import tempfile
+import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
+
+from roadmu.paths import user_cache_dir
 
 EXECUTORS = ("local", "ray")
 MAX_RETRIES = 3
@@ -67,20 +69,28 @@ def _worker_exit() -> None:
     pythonfmu_exit.finish(0)
 
 
-_blob_dir: list[Path] = []
+_blob_paths: dict[str, Path] = {}  # this process's blob files, by blob name
 
 
 def blob_file(name: str, blobs: Mapping[str, bytes], suffix: str = ".fmu") -> Path:
-    """This worker process's own file of blob ``name``: written on first use into a private
-    temporary folder, removed when the process ends."""
-    if not _blob_dir:
-        _blob_dir.append(Path(tempfile.mkdtemp(prefix="roadmu-worker-")))
-        on_worker_exit(lambda: shutil.rmtree(_blob_dir[0], ignore_errors=True))
-    path = _blob_dir[0] / f"{name}{suffix}"
-    if not path.exists():
-        if name not in blobs:
-            raise KeyError(f"{name} was not sent to the worker")
-        path.write_bytes(blobs[name])
+    """This machine's file of blob ``name``, shared by every worker process on it: written once
+    (atomically) into ``blobs/`` of the user's roadmu cache folder under the SHA-256 of its bytes, and
+    kept there like the FMU builds beside it. (Per-process temporary folders were left behind whenever
+    Ray ended its workers: ``ray.shutdown`` kills them without their exit handlers.)"""
+    path = _blob_paths.get(name)
+    if path is not None and path.exists():
+        return path
+    if name not in blobs:
+        raise KeyError(f"{name} was not sent to the worker")
+    data = blobs[name]
+    folder = user_cache_dir() / "blobs"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{hashlib.sha256(data).hexdigest()}{suffix}"
+    if not (path.exists() and path.stat().st_size == len(data)):
+        partial = folder / f".{path.name}.{os.getpid()}.partial"
+        partial.write_bytes(data)
+        os.replace(partial, path)  # atomic: a concurrent reader sees the old file or the whole new one
+    _blob_paths[name] = path
     return path
 
 

@@ -189,7 +189,7 @@ RAY_CHUNK = 8  # grid runs per Ray task: ~0.1 s of simulation each, so the sched
 
 
 def _run_chunk(chunk: tuple[str, float, list], blobs: dict[str, bytes]) -> list[tuple[str, dict]]:
-    """A Ray task: the rows of a few grid runs, on this worker's own copy of the vehicle FMU."""
+    """A Ray task: the rows of a few grid runs, on this worker's instance of the vehicle FMU."""
     from roadmu.executors import blob_file, on_worker_exit
 
     digest, step, scenarios = chunk
