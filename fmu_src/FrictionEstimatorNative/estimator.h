@@ -41,11 +41,11 @@ typedef enum { EVENT_NONE = 0, EVENT_FAULT, EVENT_CLEARED } EstimatorEvent;
 
 /* road_memory.py RoadMemory: the front wheels' estimates over the last wheelbase of road. */
 typedef struct {
-    int active;            /* 1 with the physics input set and a wheelbase <= ROAD_WHEELBASE_MAX */
-    int size;              /* bins in use */
-    double distance;       /* [m] travelled since the first sample */
-    long long filled;      /* the last bin written (absolute index); -1 before */
-    double front[ROAD_BINS_MAX][2]; /* per bin: the fl and fr estimates [1] */
+    int active;                           /* 1 with the physics input set and a wheelbase <= ROAD_WHEELBASE_MAX */
+    int size;                             /* bins in use */
+    double distance;                      /* [m] travelled since the first sample */
+    long long filled;                     /* the last bin written (absolute index); -1 before */
+    double front[ROAD_BINS_MAX][2];       /* per bin: the fl and fr estimates [1] */
     double front_floor[ROAD_BINS_MAX][2]; /* per bin: the fl and fr friction floors [1] (0: none) */
 } RoadMemory;
 

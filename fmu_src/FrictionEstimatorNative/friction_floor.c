@@ -54,12 +54,12 @@ static void take(FrictionFloor *floor, int i, const double row[N_FEATURES])
         return;
     }
     if (floor->settle[i]) return;
-    floor->runs[i][0] = used >= FLOOR_ICE_MAX ? floor->runs[i][0] + 1 : 0;
-    floor->runs[i][1] = used >= FLOOR_SNOW_MAX ? floor->runs[i][1] + 1 : 0;
+    floor->runs[i][0] = used >= ROAD_ICE_MAX ? floor->runs[i][0] + 1 : 0;
+    floor->runs[i][1] = used >= ROAD_SNOW_MAX ? floor->runs[i][1] + 1 : 0;
     if (floor->runs[i][1] >= floor->hold_samples)
-        value = FLOOR_ASPHALT_MU;
+        value = REFERENCE_MU_ASPHALT;
     else if (floor->runs[i][0] >= floor->hold_samples)
-        value = FLOOR_SNOW_MU;
+        value = REFERENCE_MU_SNOW;
     else
         return;
     if (value > floor->evidence[i][0]) floor->evidence[i][0] = value;

@@ -45,14 +45,12 @@ calibration: a brake gain or a pressure reading too high reads as friction used.
 from __future__ import annotations
 
 from .features import FEATURE_NAMES
-from .road_class import ASPHALT, BOUNDARIES, REFERENCE_MU, SNOW
+from .road_class import ASPHALT, ICE_MAX, REFERENCE_MU, SNOW, SNOW_MAX  # more used than a MAX: not that class
 
 WINDOW = 1.0  # s, how long a wheel's evidence lasts
 BLOCKS = 4  # block values over the window
 SATURATION_MARGIN = 0.1  # 1, brake_norm - mu_used beyond which a wheel is at its road's peak
 LOCK_SLIP = 0.5  # 1, a mean slip beyond this: the wheel is locking
-ICE_MAX = float(BOUNDARIES[0])  # 1, more than this used: not ice
-SNOW_MAX = float(BOUNDARIES[1])  # 1, more than this used: not snow
 MU_USED = FEATURE_NAMES.index("mu_used")
 SLIP = FEATURE_NAMES.index("slip")
 BRAKE_NORM = FEATURE_NAMES.index("brake_norm")

@@ -29,6 +29,7 @@ BOUNDARIES = np.array([0.2, 0.5, 0.8])
 # the friction floor's values (friction_floor.py).
 REFERENCE_MU = {ICE: 0.1, SNOW: 0.35, ASPHALT: 0.9}
 _BOUNDARY_LIST = BOUNDARIES.tolist()
+ICE_MAX, SNOW_MAX = _BOUNDARY_LIST[0], _BOUNDARY_LIST[1]  # 1, upper edges of the ice and snow classes
 
 
 def road_class(mu: np.ndarray) -> np.ndarray:

@@ -29,11 +29,10 @@ from __future__ import annotations
 
 import math
 
-from .road_class import BOUNDARIES
+from .road_class import ICE_MAX  # a front estimate below it is ice evidence
 
 BIN_LENGTH = 0.05  # m of road per bin
 WHEELBASE_MAX = 10.0  # m, longer wheelbases leave the memory off
-ICE_MAX = float(BOUNDARIES[0])  # 1, a front estimate below this is ice evidence
 STATE_FIELDS = ("distance", "filled", "front", "front_floor")
 
 

@@ -136,7 +136,6 @@ def _feature_lines() -> list[str]:
             "ROAD_WHEELBASE_MAX", road_memory.WHEELBASE_MAX, "[m] longer wheelbases leave the memory off"
         ),
         _define("ROAD_BINS_MAX", road_memory.bins(road_memory.WHEELBASE_MAX), "bins of the ring at most"),
-        _define("ROAD_ICE_MAX", road_memory.ICE_MAX, "a front estimate below this is ice evidence"),
         "",
         "/* friction_floor.py */",
         _define("FLOOR_WINDOW", friction_floor.WINDOW, "[s] how long a wheel's evidence lasts"),
@@ -145,10 +144,6 @@ def _feature_lines() -> list[str]:
             "FLOOR_SATURATION_MARGIN", friction_floor.SATURATION_MARGIN, "brake_norm - mu_used at the peak"
         ),
         _define("FLOOR_LOCK_SLIP", friction_floor.LOCK_SLIP, "a mean slip beyond this: the wheel is locking"),
-        _define("FLOOR_ICE_MAX", friction_floor.ICE_MAX, "more used than this: not ice"),
-        _define("FLOOR_SNOW_MAX", friction_floor.SNOW_MAX, "more used than this: not snow"),
-        _define("FLOOR_SNOW_MU", road_class.REFERENCE_MU[road_class.SNOW], "the floor beyond ice"),
-        _define("FLOOR_ASPHALT_MU", road_class.REFERENCE_MU[road_class.ASPHALT], "the floor beyond snow"),
         _define("FEATURE_SLIP", friction_floor.SLIP, "index of the mean slip among the features"),
         _define("FEATURE_MU_USED", friction_floor.MU_USED, "index of mu_used among the features"),
         _define("FEATURE_BRAKE_NORM", friction_floor.BRAKE_NORM, "index of brake_norm among the features"),
@@ -195,6 +190,12 @@ def _road_class_lines() -> list[str]:
         "/* road_class.py */",
         _define("ROAD_CLASS_UNKNOWN", road_class.UNKNOWN, "no estimate yet"),
         _define("ROAD_CLASS_FIRST", road_class.ICE, "class of estimates below the first boundary"),
+        _define("ROAD_ICE_MAX", road_class.ICE_MAX, "upper edge of the ice class"),
+        _define("ROAD_SNOW_MAX", road_class.SNOW_MAX, "upper edge of the snow class"),
+        _define("REFERENCE_MU_SNOW", road_class.REFERENCE_MU[road_class.SNOW], "the paper's snow mu"),
+        _define(
+            "REFERENCE_MU_ASPHALT", road_class.REFERENCE_MU[road_class.ASPHALT], "the paper's asphalt mu"
+        ),
         f"#define N_ROAD_CLASS_BOUNDARIES {len(boundaries)}",
         "static const double ROAD_CLASS_BOUNDARIES[N_ROAD_CLASS_BOUNDARIES] = {"
         + ", ".join(repr(b) for b in boundaries)
