@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-ICE_MAX = 0.2
-SNOW_MAX = 0.5
-ASPHALT_MIN = 0.8
+from roadmu.estimator.road_class import BOUNDARIES
+
+ICE_MAX, SNOW_MAX, ASPHALT_MIN = BOUNDARIES.tolist()  # the estimator's road classes are the paper's bands
 OTHER_TOLERANCE = 0.1
 
 
