@@ -57,6 +57,19 @@ def test_model_description_is_the_generated_one(fmu_dir, name):
     assert all(result["real_units"]) and all(result["descriptions"])
 
 
+@pytest.mark.parametrize("causality", ["input", "output"])
+def test_the_empty_baseline_has_the_estimators_inputs_and_outputs(causality):
+    # pythonfmu calls one getter or setter per value reference: a baseline with fewer outputs would
+    # charge the estimator for FMI plumbing of its own (roadmu bench's ratio, issue 13).
+    def signature(name: str) -> list[tuple[str, str]]:
+        return [
+            (v.name, v.type)
+            for v in load_interface(FMU_SRC / name / "interface.toml").by_causality(causality)
+        ]
+
+    assert signature("EmptyPython") == signature("FrictionEstimator")
+
+
 def test_build_is_reproducible(tmp_path):
     first = build_python_fmu(FMU_SRC / "FrictionEstimator", tmp_path / "a")
     second = build_python_fmu(FMU_SRC / "FrictionEstimator", tmp_path / "b")

@@ -29,6 +29,7 @@ ESTIMATOR_OUTPUTS = {
     "braking": None,
     "input_fault": None,
     "input_fault_code": None,
+    **per_wheel("in_domain", None),
 }
 
 ESTIMATOR = {
@@ -49,7 +50,6 @@ ESTIMATOR = {
     "cg_to_front": "m",
     "cg_height": "m",
     **ESTIMATOR_OUTPUTS,
-    **per_wheel("in_domain", None),
 }
 
 VEHICLE = {
