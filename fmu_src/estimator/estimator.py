@@ -29,7 +29,6 @@ from pathlib import Path
 from .calibration import CALIBRATION_NAMES, PAPER_CAR
 from .domain import Domain
 from .features import FEATURE_NAMES, INPUT_SET_FEATURES, PAPER_FEATURE_NAMES, FeatureParams
-from .friction_floor import STATE_FIELDS as FLOOR_FIELDS
 from .friction_floor import FrictionFloor
 from .inputs import CheckedSample, InputLimits
 from .network import WEIGHTS_DIR, Network, weights_path
@@ -192,14 +191,14 @@ class FrictionEstimator(PerWheelEstimator):
     def _own_state(self) -> dict:
         own = {"mu_net": list(self.mu_net)}
         if self.road_memory is not None:
-            own["floor"] = snapshot(self.floor, FLOOR_FIELDS)
+            own["floor"] = self.floor.get_state()
             own["road_memory"] = snapshot(self.road_memory, MEMORY_FIELDS)
         return own
 
     def _restore_own_state(self, data: dict) -> None:
         self.mu_net = [float(v) for v in data["mu_net"]]
         if self.road_memory is not None:
-            restore(self.floor, FLOOR_FIELDS, data["floor"])
+            self.floor.set_state(data["floor"])
             restore(self.road_memory, MEMORY_FIELDS, data["road_memory"])
 
     def set_state(self, data: dict) -> None:

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 from .features import FEATURE_NAMES
 from .road_class import ASPHALT, ICE_MAX, REFERENCE_MU, SNOW, SNOW_MAX  # more used than a MAX: not that class
+from .state import restore, snapshot
 
 WINDOW = 1.0  # s, how long a wheel's evidence lasts
 BLOCKS = 4  # block values over the window
@@ -55,6 +56,9 @@ MU_USED = FEATURE_NAMES.index("mu_used")
 SLIP = FEATURE_NAMES.index("slip")
 BRAKE_NORM = FEATURE_NAMES.index("brake_norm")
 STATE_FIELDS = ("evidence", "age", "settle", "runs", "armed")
+_SETTLED = [0] * 4  # settle when no wheel is settling
+_NO_FLOORS = [0.0] * 4  # floors when no wheel has evidence
+SNOW_MU, ASPHALT_MU = REFERENCE_MU[SNOW], REFERENCE_MU[ASPHALT]  # 1, the floors beyond the ice, snow bands
 
 
 def block_samples(sample_time: float) -> int:
@@ -74,7 +78,9 @@ class FrictionFloor:
         self.settle = [0] * 4  # per wheel: grid samples left without evidence after a saturation
         self.runs = [0] * 8  # per wheel: refreshed samples in a row beyond the ice band, beyond snow
         self.armed = False  # a braking is in progress (the state is not the cleared one)
-        self.floors = [0.0] * 4  # each wheel's floor [1] at the last sample (0: none); not state
+        # Each wheel's floor [1] (0: none): the largest of its block floors, kept as they change
+        # (derived from ``evidence``, so not state: :meth:`set_state` recomputes it).
+        self.floors = [0.0] * 4
 
     def clear(self) -> None:
         """Forget every wheel's evidence (a braking ended)."""
@@ -83,6 +89,16 @@ class FrictionFloor:
         self.settle = [0] * 4
         self.runs = [0] * 8
         self.armed = False
+        self.floors = [0.0] * 4
+
+    def get_state(self) -> dict:
+        """The evolving fields (STATE_FIELDS) as plain data."""
+        return snapshot(self, STATE_FIELDS)
+
+    def set_state(self, data: dict) -> None:
+        """Restore :meth:`get_state`'s data, and the floors it implies."""
+        restore(self, STATE_FIELDS, data)
+        self.floors = self._block_maxima()
 
     def apply(
         self, mu: list[float], braking: bool, features: list[list[float]], updated: list[bool]
@@ -93,45 +109,61 @@ class FrictionFloor:
         if not braking:
             if self.armed:
                 self.clear()
-            self.floors = [0.0] * 4
             return mu
         self.armed = True
         self._age_blocks()
-        published = list(mu)
-        floors = self.floors = [0.0] * 4
+        if self.settle != _SETTLED:
+            self.settle = [count - 1 if count else 0 for count in self.settle]
         for wheel in range(4):
-            if self.settle[wheel]:
-                self.settle[wheel] -= 1
             if updated[wheel]:
                 self._take(wheel, features[wheel])
-            base = BLOCKS * wheel
-            floor = floors[wheel] = max(self.evidence[base : base + BLOCKS])
-            if floor > published[wheel]:
-                published[wheel] = floor
-        return published
+        if self.floors == _NO_FLOORS and min(mu) >= 0.0:
+            return mu  # what the raise below gives: no wheel has a floor above its estimate (NaN too)
+        # max(floor, m) as the comparison the floors were first applied with (NaN stays NaN)
+        return [floor if floor > m else m for m, floor in zip(mu, self.floors)]
 
     def _take(self, wheel: int, row: list[float]) -> None:
         """A refreshed sample of ``wheel``: its saturation drops the evidence, else its used friction
         counts once it has lasted ``hold_samples`` refreshed samples in a row."""
         used = row[MU_USED]
-        base, run = BLOCKS * wheel, 2 * wheel
         if row[BRAKE_NORM] - used > SATURATION_MARGIN or row[SLIP] > LOCK_SLIP:
-            self.evidence[base : base + BLOCKS] = [0.0] * BLOCKS
-            self.settle[wheel] = self.hold_samples
-            self.runs[run] = self.runs[run + 1] = 0
+            self._saturated(wheel)
             return
         if self.settle[wheel]:
             return
-        self.runs[run] = self.runs[run] + 1 if used >= ICE_MAX else 0
-        self.runs[run + 1] = self.runs[run + 1] + 1 if used >= SNOW_MAX else 0
-        if self.runs[run + 1] >= self.hold_samples:
-            floor = REFERENCE_MU[ASPHALT]
-        elif self.runs[run] >= self.hold_samples:
-            floor = REFERENCE_MU[SNOW]
+        runs, run, hold = self.runs, 2 * wheel, self.hold_samples
+        beyond_ice = runs[run] = runs[run] + 1 if used >= ICE_MAX else 0
+        beyond_snow = runs[run + 1] = runs[run + 1] + 1 if used >= SNOW_MAX else 0
+        if beyond_snow >= hold:
+            floor = ASPHALT_MU
+        elif beyond_ice >= hold:
+            floor = SNOW_MU
         else:
             return
+        base = BLOCKS * wheel
         if floor > self.evidence[base]:
             self.evidence[base] = floor
+            if floor > self.floors[wheel]:  # the newest block rose: the largest is it or as before
+                self._set_floor(wheel, floor)
+
+    def _saturated(self, wheel: int) -> None:
+        """``wheel`` is at its road's peak: its evidence goes, and none is taken while it settles."""
+        base, run = BLOCKS * wheel, 2 * wheel
+        self.evidence[base : base + BLOCKS] = [0.0] * BLOCKS
+        self.settle[wheel] = self.hold_samples
+        self.runs[run] = self.runs[run + 1] = 0
+        self._set_floor(wheel, 0.0)
+
+    def _set_floor(self, wheel: int, floor: float) -> None:
+        """``floors[wheel] = floor`` [1] in a new list: the road memory may hold the previous one."""
+        if floor != self.floors[wheel]:
+            floors = list(self.floors)
+            floors[wheel] = floor
+            self.floors = floors
+
+    def _block_maxima(self) -> list[float]:
+        """Each wheel's floor [1] from its block floors."""
+        return [max(self.evidence[base : base + BLOCKS]) for base in range(0, 4 * BLOCKS, BLOCKS)]
 
     def _age_blocks(self) -> None:
         """One more grid sample: every ``block_samples`` the oldest block floors give way to new ones."""
@@ -142,3 +174,4 @@ class FrictionFloor:
         for base in range(0, 4 * BLOCKS, BLOCKS):
             self.evidence[base + 1 : base + BLOCKS] = self.evidence[base : base + BLOCKS - 1]
             self.evidence[base] = 0.0
+        self.floors = self._block_maxima()
