@@ -33,7 +33,7 @@ from .road_class import ICE_MAX  # a front estimate below it is ice evidence
 
 BIN_LENGTH = 0.05  # m of road per bin
 WHEELBASE_MAX = 10.0  # m, longer wheelbases leave the memory off
-STATE_FIELDS = ("distance", "filled", "front", "front_floor")
+STATE_FIELDS = ("distance", "filled", "front", "front_floor", "evidence_bin")
 
 
 def bins(wheelbase: float) -> int:
@@ -41,8 +41,20 @@ def bins(wheelbase: float) -> int:
     return math.ceil(min(wheelbase, WHEELBASE_MAX) / BIN_LENGTH) + 2
 
 
+def is_evidence(front: float, floor: float) -> bool:
+    """True if a bin holding a front wheel's estimate ``front`` [1] and floor ``floor`` [1] can move its
+    rear wheel: an ice reading or a floor. Bins that are not (NaN counts as no ice) all act alike."""
+    return front < ICE_MAX or floor != 0.0
+
+
 class RoadMemory:
-    """The front wheels' estimates over the last wheelbase of road, and the rear wheels' reading of it."""
+    """The front wheels' estimates over the last wheelbase of road, and the rear wheels' reading of it.
+
+    Only bins with evidence (:func:`is_evidence`) can change a rear wheel, and every other bin acts
+    alike (neither comparison of :meth:`_rear` holds, the floor compares as 0), so once the last bin
+    with evidence lies a whole ring behind, a sample without evidence skips the ring: its bins would
+    change nothing a later read can tell (``evidence_bin``; tests/test_estimator_fast_paths.py).
+    """
 
     def __init__(self, wheelbase: float, sample_time: float, mu_default: float) -> None:
         """``wheelbase`` [m] and ``sample_time`` [s] of the calibration; ``mu_default`` [1] fills the ring."""
@@ -54,6 +66,9 @@ class RoadMemory:
         self.filled = -1  # the last bin written (absolute index)
         self.front = [float(mu_default)] * (2 * self.size)  # per bin: fl, fr
         self.front_floor = [0.0] * (2 * self.size)  # per bin: the fl, fr friction floors (0: none)
+        # The last bin (absolute index) written with evidence; the ring holds none while it is at
+        # most filled - size. The fill with mu_default is bins -size .. -1.
+        self.evidence_bin = -1 if is_evidence(float(mu_default), 0.0) else -1 - self.size
 
     def follow(self, mu: list[float], vx: float, floors: list[float]) -> list[float]:
         """Record the front estimates of ``mu`` [fl, fr, rl, rr] and the front ``floors`` [1] (four wheels,
@@ -64,17 +79,31 @@ class RoadMemory:
             return mu
         self.distance += (vx if vx > 0.0 else 0.0) * self.sample_time
         current = math.floor(self.distance / BIN_LENGTH)
+        evidence = is_evidence(mu[0], floors[0]) or is_evidence(mu[1], floors[1])
+        if evidence or self.evidence_bin > self.filled - self.size:
+            self._record(current, mu, floors)
+            if evidence and current > self.filled:
+                self.evidence_bin = current
+        self.filled = current
+        behind = self.distance - self.wheelbase
+        if behind < 0.0:
+            return mu
+        if self.evidence_bin <= current - self.size and not (mu[2] < 0.0 or mu[3] < 0.0):
+            return mu  # no bin has evidence: the rears keep theirs (a floor of 0 lifts no estimate >= 0)
+        return self._rear(mu, 2 * (math.floor(behind / BIN_LENGTH) % self.size))
+
+    def _record(self, current: int, mu: list[float], floors: list[float]) -> None:
+        """Write the front estimates and floors into the bins after ``filled`` up to ``current``."""
         for k in range(max(self.filled + 1, current - self.size + 1), current + 1):
             j = 2 * (k % self.size)
             self.front[j] = mu[0]
             self.front[j + 1] = mu[1]
             self.front_floor[j] = floors[0]
             self.front_floor[j + 1] = floors[1]
-        self.filled = current
-        behind = self.distance - self.wheelbase
-        if behind < 0.0:
-            return mu
-        j = 2 * (math.floor(behind / BIN_LENGTH) % self.size)
+
+    def _rear(self, mu: list[float], j: int) -> list[float]:
+        """``mu`` with each rear wheel lowered to the ice reading of ring entry ``j`` (its side's) and
+        raised to the floor there."""
         published = list(mu)
         for side in (0, 1):
             front = self.front[j + side]
