@@ -6,8 +6,12 @@
   give, with the same guard state after it;
 - eq. 5 for one sample (``Network.one``) agrees with the batched network within a few ulp, and equal
   inputs of an axle's wheels give equal estimates;
-- ``road_class_of`` is ``road_class`` for one value, and the domain check of four wheels at once the
-  per-wheel one.
+- ``road_class_of`` is ``road_class`` for one value, ``road_classes`` it for four wheels, and the
+  domain check of four wheels at once the per-wheel one;
+- the friction floor's floors kept as the evidence changes are the block maxima it had computed at
+  every sample, and its early return with no floor is the raise to them;
+- the road memory skipping its ring while it holds no evidence publishes what the ring written at
+  every sample gives, on a whole estimator and on random readings, speeds and floors.
 """
 
 from __future__ import annotations
@@ -22,9 +26,11 @@ from estimator_traces import braking, cycles
 from roadmu.estimator.domain import MASS_INDEX, Domain
 from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams, FrictionEstimator
 from roadmu.estimator.features import INPUT_SET_FEATURES
+from roadmu.estimator.friction_floor import BLOCKS, BRAKE_NORM, MU_USED, SLIP, FrictionFloor
 from roadmu.estimator.inputs import InputGuard
 from roadmu.estimator.network import Network, weights_path
-from roadmu.estimator.road_class import BOUNDARIES, road_class, road_class_of
+from roadmu.estimator.road_class import BOUNDARIES, UNKNOWN, road_class, road_class_of, road_classes
+from roadmu.estimator.road_memory import RoadMemory
 
 
 def _full_path_only(estimator: FrictionEstimator) -> FrictionEstimator:
@@ -156,6 +162,119 @@ def test_road_class_of_one_value_is_road_class():
     values += [np.nextafter(b, -1.0) for b in BOUNDARIES] + [np.nextafter(b, 2.0) for b in BOUNDARIES]
     for mu in values:
         assert road_class_of(float(mu)) == int(road_class(np.array([mu]))[0])
+
+
+def test_one_sample_network_returns_estimates_inside_the_range_as_the_clip_does():
+    network = Network.load(weights_path(7))
+    low, high = network.output_range
+    nan = math.nan
+    cases = ([0.1, 0.5, 0.9, 1.0], [low, high, low, high], [nan, 0.5, 2.0, 0.1], [0.5, nan, -1.0, 0.3])
+    cases += ([0.5, nan, 0.3, 0.2], [-1.0, 2.0, nan, 0.5], [nan] * 4, [0.5, 0.5, 0.5, high + 1e-12])
+    for mus in cases:
+        network._one = lambda features, mus=mus: list(mus)
+        clipped = [low if mu < low else high if mu > high else mu for mu in mus]
+        assert repr(network.one(None)) == repr(clipped)  # NaN-safe
+
+
+def test_road_classes_of_four_wheels_are_road_class_of_each():
+    values = [-1.0, 0.0, math.nan, 0.2, 0.35, 0.5, 0.8, 0.9, 2.0]
+    for k in range(len(values) - 3):
+        mu = values[k : k + 4]
+        for estimated in ([True] * 4, [False] * 4, [True, False, True, False]):
+            expected = [road_class_of(m) if e else UNKNOWN for m, e in zip(mu, estimated, strict=True)]
+            assert road_classes(mu, estimated) == expected
+
+
+def _floor_rows(rng: np.random.Generator) -> list[list[float]]:
+    """Feature rows whose used friction, brake demand and slip wander over every rule of the floor."""
+    rows = []
+    for _ in range(4):
+        row = [0.0] * 10
+        row[MU_USED] = float(rng.choice([0.1, 0.3, 0.6, 0.8]))
+        row[BRAKE_NORM] = row[MU_USED] + float(rng.choice([0.0, 0.05, 0.3], p=[0.6, 0.35, 0.05]))
+        row[SLIP] = float(rng.choice([0.05, 0.7], p=[0.98, 0.02]))
+        rows.append(row)
+    return rows
+
+
+def test_the_floors_kept_as_the_evidence_changes_are_the_block_maxima():
+    rng = np.random.default_rng(13)
+    floor = FrictionFloor(0.01, 10)
+    mu = [0.1, 0.1, 0.1, 0.1]
+    rows = _floor_rows(rng)
+    raised = 0
+    for k in range(6000):
+        if k % 20 == 0:  # a road holds for a while, so that evidence builds up
+            rows = _floor_rows(rng)
+        braking = k % 1500 < 1200
+        if k % 100 == 0:
+            mu = rng.choice([-0.1, 0.0, 0.1, 0.3, 0.95, math.nan], 4).tolist()
+        updated = (rng.random(4) < 0.7).tolist()
+        published = floor.apply(list(mu), braking, rows, updated)
+        maxima = [max(floor.evidence[w * BLOCKS : (w + 1) * BLOCKS]) for w in range(4)]
+        assert floor.floors == (maxima if braking else [0.0] * 4)
+        expected = [f if f > m else m for m, f in zip(mu, maxima, strict=True)] if braking else mu
+        assert repr(published) == repr(expected)  # NaN-safe
+        raised += published != mu
+    assert raised > 500
+
+
+def test_a_restored_friction_floor_has_the_floors_of_its_evidence():
+    floor = FrictionFloor(0.01, 10)
+    rows = [[0.0] * 10 for _ in range(4)]
+    for row in rows:
+        row[MU_USED] = row[BRAKE_NORM] = 0.6
+    for _ in range(12):
+        floor.apply([0.1] * 4, True, rows, [True] * 4)
+    assert floor.floors == [0.9] * 4
+    other = FrictionFloor(0.01, 10)
+    other.set_state(json.loads(json.dumps(floor.get_state())))
+    assert other.floors == floor.floors and other.get_state() == floor.get_state()
+
+
+def _always_recording(memory: RoadMemory) -> RoadMemory:
+    """``memory`` that writes and reads its ring at every sample (its general path)."""
+    follow = memory.follow
+
+    def recording(mu, vx, floors):
+        memory.evidence_bin = 1 << 60  # "evidence ahead": never clean
+        return follow(mu, vx, floors)
+
+    memory.follow = recording
+    return memory
+
+
+@pytest.mark.parametrize("mu_default", [0.9, 0.1])
+def test_the_road_memory_skipping_its_ring_publishes_what_the_full_ring_gives(mu_default):
+    rng = np.random.default_rng(7)
+    fast = RoadMemory(2.8, 0.01, mu_default)
+    full = _always_recording(RoadMemory(2.8, 0.01, mu_default))
+    front, floors, vx = [0.9, 0.9], [0.0] * 4, 20.0
+    skipped = 0
+    for k in range(20000):
+        if k % 37 == 0:  # readings hold for a while: ice, no ice, NaN
+            front = rng.choice([0.05, 0.15, 0.3, 0.9, math.nan], 2, p=[0.1, 0.1, 0.2, 0.55, 0.05]).tolist()
+        if k % 53 == 0:
+            floors = rng.choice([0.0, 0.35, 0.9], 4, p=[0.85, 0.1, 0.05]).tolist()
+        if k % 300 == 0:
+            vx = float(rng.choice([0.0, 0.4, 5.0, 20.0, 45.0, math.nan]))
+        mu = [*front, *rng.choice([-0.05, 0.1, 0.5, 0.9], 2, p=[0.05, 0.3, 0.3, 0.35]).tolist()]
+        before = fast.filled
+        assert repr(fast.follow(list(mu), vx, floors)) == repr(full.follow(list(mu), vx, floors))
+        skipped += fast.filled > before and fast.evidence_bin < fast.filled - fast.size
+    assert skipped > 1000
+
+
+def test_an_estimator_skipping_the_road_memorys_ring_publishes_as_one_writing_it_always():
+    trace = cycles()
+    fast = FrictionEstimator()
+    full = FrictionEstimator()
+    _always_recording(full.road_memory)
+    for k in range(len(trace.time)):
+        fast.step(*trace.row(k))
+        full.step(*trace.row(k))
+        assert fast.wheel_values("mu_hat") == full.wheel_values("mu_hat")
+        assert fast.wheel_values("road_class") == full.wheel_values("road_class")
 
 
 def test_outputs_read_as_arrays_and_restore_from_a_state():

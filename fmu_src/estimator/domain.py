@@ -19,6 +19,7 @@ unbounded domain: every wheel is always in domain and no calibration warns.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from operator import le
 from pathlib import Path
 
@@ -101,8 +102,17 @@ class Domain:
     def _all_inside(self, rows: list[list[float]], estimated: list[bool]) -> bool:
         """True if every wheel is ``estimated`` and the first n features of all four ``rows`` lie inside
         the ranges, judged over the rows joined (False says nothing about a single wheel)."""
-        if not all(estimated):
+        if False in estimated:
             return False
+        r0, r1, r2, r3 = rows
         n = len(self.feature_min)
-        joined = rows[0][:n] + rows[1][:n] + rows[2][:n] + rows[3][:n]
-        return all(map(le, self.feature_min * 4, joined)) and all(map(le, joined, self.feature_max * 4))
+        if len(r0) != n:  # rows with more columns than the ranges cover
+            r0, r1, r2, r3 = r0[:n], r1[:n], r2[:n], r3[:n]
+        joined = r0 + r1 + r2 + r3
+        low, high = self._four_wheel_ranges
+        return all(map(le, low, joined)) and all(map(le, joined, high))
+
+    @cached_property
+    def _four_wheel_ranges(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """``feature_min`` and ``feature_max`` four times over, for rows of four wheels joined."""
+        return self.feature_min * 4, self.feature_max * 4

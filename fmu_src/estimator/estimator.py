@@ -33,7 +33,7 @@ from .friction_floor import FrictionFloor
 from .inputs import CheckedSample, InputLimits
 from .network import WEIGHTS_DIR, Network, weights_path
 from .per_wheel import PerWheelEstimator
-from .road_class import UNKNOWN, road_class_of
+from .road_class import road_classes
 from .road_memory import STATE_FIELDS as MEMORY_FIELDS
 from .road_memory import RoadMemory
 from .state import restore, snapshot
@@ -145,8 +145,11 @@ class FrictionEstimator(PerWheelEstimator):
         updated = extractor.updated_wheels()
         if refreshed:
             mu = self.network.one(extractor.feature_rows())
-            self.mu_net = [new if r else old for new, old, r in zip(mu, self.mu_net, updated)]
-            self._estimated = [e or r for e, r in zip(self._estimated, updated)]
+            if False in updated:  # the others keep their estimates
+                mu = [new if r else old for new, old, r in zip(mu, self.mu_net, updated)]
+            self.mu_net = mu
+            if False in self._estimated:
+                self._estimated = [e or r for e, r in zip(self._estimated, updated)]
             self._domain_mass = None
         if self.road_memory is None:  # a paper input set: the network's estimates as they are
             published = self.mu_net
@@ -155,9 +158,7 @@ class FrictionEstimator(PerWheelEstimator):
             published = self.road_memory.follow(floored, sample.vx, self.floor.floors)
         if refreshed or published != self._mu_hat:
             self._mu_hat = list(published)
-            self._road_class = [
-                road_class_of(m) if e else UNKNOWN for m, e in zip(self._mu_hat, self._estimated)
-            ]
+            self._road_class = road_classes(self._mu_hat, self._estimated)
         if sample.mass != self._domain_mass:
             rows = extractor.feature_rows()
             self._in_domain = self.domain.in_domain_flags(rows, sample.mass, self._estimated)

@@ -123,8 +123,11 @@ class Network:
         one sample (columns past n are ignored), clipped to ``output_range``, as a list: what :meth:`__call__` gives within a
         few ulp, in nine numpy calls."""
         low, high = self.output_range
+        mus = self._one(features)
+        if low <= min(mus) and max(mus) <= high:  # all inside (min, max skip a NaN not first): as is
+            return mus
         # np.minimum(np.maximum(mu, low), high) as conditional expressions (NaN stays NaN)
-        return [low if mu < low else high if mu > high else mu for mu in self._one(features)]
+        return [low if mu < low else high if mu > high else mu for mu in mus]
 
 
 class _OneSample:

@@ -40,3 +40,9 @@ def road_class(mu: np.ndarray) -> np.ndarray:
 def road_class_of(mu: float) -> int:
     """Class code (1-4) of one estimate ``mu`` [1], as :func:`road_class` gives it (NaN: asphalt)."""
     return bisect_right(_BOUNDARY_LIST, mu) + ICE
+
+
+def road_classes(mu: list[float], estimated: list[bool]) -> list[int]:
+    """Per wheel the class code of its estimate ``mu`` [1] (:func:`road_class_of`) if it is
+    ``estimated``, else UNKNOWN: one call for the four wheels."""
+    return [bisect_right(_BOUNDARY_LIST, m) + ICE if e else UNKNOWN for m, e in zip(mu, estimated)]
