@@ -38,4 +38,5 @@ class FrictionEstimator(EstimatorFacade):
         return Estimator(EstimatorParams(**parameters), weights_dir=weights)
 
     def advance(self, estimator, current_time, step_size, u):
-        estimator.advance(current_time, step_size, u[0], u[1:5], u[5:9], u[9])
+        # The facade's do_step has asked estimator.between_grid_points already.
+        estimator.advance_over_grid(current_time, step_size, u[0], u[1:5], u[5:9], u[9])

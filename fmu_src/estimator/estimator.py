@@ -174,6 +174,11 @@ class FrictionEstimator(PerWheelEstimator):
         """
         if self.between_grid_points(t, h):  # the common case
             return self.fault_code
+        return self.advance_over_grid(t, h, vx, omega, pressure, mass)
+
+    def advance_over_grid(self, t: float, h: float, vx: float, omega, pressure, mass: float) -> int:
+        """:meth:`advance` for a step that :meth:`between_grid_points` has found may hold a point of
+        the sample grid (the FMU asks that first, on every step, and then calls this)."""
         sample_time = self.params.sample_time
         if h > sample_time * (1.0 + 1e-6) and not self.warned_long_step:
             self.warned_long_step = True

@@ -81,7 +81,8 @@ class EstimatorFacade(RuledSlave):
         raise NotImplementedError
 
     def advance(self, estimator, current_time, step_size, u):
-        """Run ``estimator`` over one communication step with the inputs ``u`` (INPUT_NAMES order)."""
+        """Run ``estimator`` over one communication step with the inputs ``u`` (INPUT_NAMES order);
+        called only when ``estimator.between_grid_points`` has said the step may hold a grid point."""
         raise NotImplementedError
 
     def _register(self, variable):
