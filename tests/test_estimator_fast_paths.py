@@ -29,6 +29,7 @@ from roadmu.estimator.features import INPUT_SET_FEATURES
 from roadmu.estimator.friction_floor import BLOCKS, BRAKE_NORM, MU_USED, SLIP, FrictionFloor
 from roadmu.estimator.inputs import InputGuard
 from roadmu.estimator.network import Network, weights_path
+from roadmu.estimator.per_wheel import valid_flags
 from roadmu.estimator.road_class import BOUNDARIES, UNKNOWN, road_class, road_class_of, road_classes
 from roadmu.estimator.road_memory import RoadMemory
 
@@ -275,6 +276,22 @@ def test_an_estimator_skipping_the_road_memorys_ring_publishes_as_one_writing_it
         full.step(*trace.row(k))
         assert fast.wheel_values("mu_hat") == full.wheel_values("mu_hat")
         assert fast.wheel_values("road_class") == full.wheel_values("road_class")
+
+
+def test_the_valid_flags_of_four_backed_usable_full_wheels_are_the_per_wheel_ones():
+    rng = np.random.default_rng(3)
+    common = 0
+    for _ in range(3000):
+        backed, usable, inside = ((rng.random(4) < 0.9).tolist() for _ in range(3))
+        clean = rng.choice([0, 5, 9, 10], 4, p=[0.05, 0.05, 0.05, 0.85]).tolist()
+        expected = [
+            b and ok and count >= 10 and i
+            for b, ok, count, i in zip(backed, usable, clean, inside, strict=True)
+        ]
+        flags = valid_flags(backed, usable, clean, inside, 10)
+        assert flags == expected and all(type(flag) is bool for flag in flags)
+        common += all(backed) and all(usable) and min(clean) >= 10
+    assert common > 500
 
 
 def test_outputs_read_as_arrays_and_restore_from_a_state():

@@ -114,32 +114,37 @@ class FrictionFloor:
         self._age_blocks()
         if self.settle != _SETTLED:
             self.settle = [count - 1 if count else 0 for count in self.settle]
-        for wheel in range(4):
-            if updated[wheel]:
-                self._take(wheel, features[wheel])
+        if True in updated:
+            self._take(features, updated)
         if self.floors == _NO_FLOORS and min(mu) >= 0.0:
             return mu  # what the raise below gives: no wheel has a floor above its estimate (NaN too)
         # max(floor, m) as the comparison the floors were first applied with (NaN stays NaN)
         return [floor if floor > m else m for m, floor in zip(mu, self.floors)]
 
-    def _take(self, wheel: int, row: list[float]) -> None:
-        """A refreshed sample of ``wheel``: its saturation drops the evidence, else its used friction
-        counts once it has lasted ``hold_samples`` refreshed samples in a row."""
-        used = row[MU_USED]
-        if row[BRAKE_NORM] - used > SATURATION_MARGIN or row[SLIP] > LOCK_SLIP:
-            self._saturated(wheel)
-            return
-        if self.settle[wheel]:
-            return
-        runs, run, hold = self.runs, 2 * wheel, self.hold_samples
-        beyond_ice = runs[run] = runs[run] + 1 if used >= ICE_MAX else 0
-        beyond_snow = runs[run + 1] = runs[run + 1] + 1 if used >= SNOW_MAX else 0
-        if beyond_snow >= hold:
-            floor = ASPHALT_MU
-        elif beyond_ice >= hold:
-            floor = SNOW_MU
-        else:
-            return
+    def _take(self, features: list[list[float]], updated: list[bool]) -> None:
+        """The refreshed samples of the ``updated`` wheels (their ``features`` rows), in one pass: a
+        wheel's saturation drops its evidence, else its used friction counts once it has lasted
+        ``hold_samples`` refreshed samples in a row."""
+        runs, settle, hold = self.runs, self.settle, self.hold_samples
+        for wheel, row in enumerate(features):
+            if not updated[wheel]:
+                continue
+            used = row[MU_USED]
+            if row[BRAKE_NORM] - used > SATURATION_MARGIN or row[SLIP] > LOCK_SLIP:
+                self._saturated(wheel)
+                continue
+            if settle[wheel]:
+                continue
+            run = 2 * wheel
+            beyond_ice = runs[run] = runs[run] + 1 if used >= ICE_MAX else 0
+            beyond_snow = runs[run + 1] = runs[run + 1] + 1 if used >= SNOW_MAX else 0
+            if beyond_snow >= hold:
+                self._raise(wheel, ASPHALT_MU)
+            elif beyond_ice >= hold:
+                self._raise(wheel, SNOW_MU)
+
+    def _raise(self, wheel: int, floor: float) -> None:
+        """``wheel``'s newest block floor raised to ``floor`` [1] (if lower), and its floor with it."""
         base = BLOCKS * wheel
         if floor > self.evidence[base]:
             self.evidence[base] = floor

@@ -28,6 +28,20 @@ from .road_class import UNKNOWN
 from .state import ListArray, restore, snapshot
 
 
+def valid_flags(
+    backed: list[bool], usable: list[bool], clean: list[int], in_domain: list[bool], buffer_length: int
+) -> list[bool]:
+    """Per wheel while braking: its estimate is ``backed`` by this braking, its present sample
+    ``usable``, its last ``buffer_length`` samples too (``clean`` counts them) and it is ``in_domain``.
+    Python bools in, Python bools out."""
+    if False in backed or False in usable or min(clean) < buffer_length:
+        return [
+            b and ok and count >= buffer_length and inside
+            for b, ok, count, inside in zip(backed, usable, clean, in_domain)
+        ]
+    return list(in_domain)  # every wheel backed, usable and with a full buffer (the common case)
+
+
 # Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 class PerWheelEstimator:
     """Raw signals in; per wheel ``mu_hat``, ``estimated``, ``road_class``, ``valid``, ``in_domain``
@@ -91,11 +105,9 @@ class PerWheelEstimator:
             return self.fault_code
         backed = self._update(sample)
         if extractor.braking:
-            n = self._buffer_length
-            self._valid = [
-                b and ok and count >= n and inside  # Python bools: the result is one
-                for b, ok, count, inside in zip(backed, sample.wheel_ok, extractor.clean, self._in_domain)
-            ]
+            self._valid = valid_flags(
+                backed, sample.wheel_ok, extractor.clean, self._in_domain, self._buffer_length
+            )
         else:
             self._valid = [False] * 4
         if sample.fault_code != self.fault_code:
