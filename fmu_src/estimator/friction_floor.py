@@ -111,7 +111,9 @@ class FrictionFloor:
                 self.clear()
             return mu
         self.armed = True
-        self._age_blocks()
+        self.age += 1
+        if self.age >= self.block_samples:
+            self._new_block()
         if self.settle != _SETTLED:
             self.settle = [count - 1 if count else 0 for count in self.settle]
         if True in updated:
@@ -125,7 +127,7 @@ class FrictionFloor:
         """The refreshed samples of the ``updated`` wheels (their ``features`` rows), in one pass: a
         wheel's saturation drops its evidence, else its used friction counts once it has lasted
         ``hold_samples`` refreshed samples in a row."""
-        runs, settle, hold = self.runs, self.settle, self.hold_samples
+        runs, settle, evidence, hold = self.runs, self.settle, self.evidence, self.hold_samples
         for wheel, row in enumerate(features):
             if not updated[wheel]:
                 continue
@@ -139,17 +141,16 @@ class FrictionFloor:
             beyond_ice = runs[run] = runs[run] + 1 if used >= ICE_MAX else 0
             beyond_snow = runs[run + 1] = runs[run + 1] + 1 if used >= SNOW_MAX else 0
             if beyond_snow >= hold:
-                self._raise(wheel, ASPHALT_MU)
+                floor = ASPHALT_MU
             elif beyond_ice >= hold:
-                self._raise(wheel, SNOW_MU)
-
-    def _raise(self, wheel: int, floor: float) -> None:
-        """``wheel``'s newest block floor raised to ``floor`` [1] (if lower), and its floor with it."""
-        base = BLOCKS * wheel
-        if floor > self.evidence[base]:
-            self.evidence[base] = floor
-            if floor > self.floors[wheel]:  # the newest block rose: the largest is it or as before
-                self._set_floor(wheel, floor)
+                floor = SNOW_MU
+            else:
+                continue
+            base = BLOCKS * wheel
+            if floor > evidence[base]:  # the newest block floor rises, and the wheel's floor with it
+                evidence[base] = floor
+                if floor > self.floors[wheel]:  # (the largest block is this one or as before)
+                    self._set_floor(wheel, floor)
 
     def _saturated(self, wheel: int) -> None:
         """``wheel`` is at its road's peak: its evidence goes, and none is taken while it settles."""
@@ -170,11 +171,9 @@ class FrictionFloor:
         """Each wheel's floor [1] from its block floors."""
         return [max(self.evidence[base : base + BLOCKS]) for base in range(0, 4 * BLOCKS, BLOCKS)]
 
-    def _age_blocks(self) -> None:
-        """One more grid sample: every ``block_samples`` the oldest block floors give way to new ones."""
-        self.age += 1
-        if self.age < self.block_samples:
-            return
+    def _new_block(self) -> None:
+        """Every ``block_samples`` grid samples (``age`` counts them): the oldest block floors give way
+        to new ones."""
         self.age = 0
         for base in range(0, 4 * BLOCKS, BLOCKS):
             self.evidence[base + 1 : base + BLOCKS] = self.evidence[base : base + BLOCKS - 1]

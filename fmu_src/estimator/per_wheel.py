@@ -75,6 +75,11 @@ class PerWheelEstimator:
         wheel order; the list itself, to read, not to modify."""
         return getattr(self, "_" + name)
 
+    def wheel_lists(self) -> tuple[list[float], list[bool], list[int], list[bool]]:
+        """:meth:`wheel_values` of mu_hat, valid, road_class and in_domain, in one call (the FMU
+        publishes them at every grid sample)."""
+        return self._mu_hat, self._valid, self._road_class, self._in_domain
+
     def _update(self, sample: CheckedSample) -> list[bool]:
         """Refresh the estimates and ``in_domain`` from a sample on the grid (the extractor has
         processed it); return per wheel whether its estimate is backed by the current braking."""

@@ -31,7 +31,8 @@ from roadmu_fmi2_rules import CASTS, RuledSlave, item_getter, item_setter
 INPUT_NAMES = ("vx", *(f"omega_{w}" for w in WHEELS), *(f"p_{w}" for w in WHEELS), "mass")
 
 
-# The per-wheel outputs (name prefix, estimator array attribute), then the scalar outputs.
+# The per-wheel outputs (name prefix, estimator array attribute; the order of the estimator's
+# wheel_lists), then the scalar outputs.
 WHEEL_OUTPUTS = (
     ("mu_hat", "mu_hat"),
     ("mu_valid", "valid"),
@@ -48,12 +49,9 @@ OUTPUT_NAMES = (
 
 def output_values(estimator):
     """The estimator's outputs in OUTPUT_NAMES order as plain Python values (float, bool, int)."""
-    values = []
-    for _, attribute in WHEEL_OUTPUTS:
-        values += estimator.wheel_values(attribute)
+    mu_hat, valid, road_class, in_domain = estimator.wheel_lists()  # WHEEL_OUTPUTS order
     code = estimator.fault_code
-    values += (estimator.extractor.braking, code != 0, code)
-    return values
+    return [*mu_hat, *valid, *road_class, *in_domain, estimator.extractor.braking, code != 0, code]
 
 
 class EstimatorFacade(RuledSlave):
