@@ -143,8 +143,9 @@ class FrictionEstimator(PerWheelEstimator):
         extractor = self.extractor
         refreshed = extractor.any_updated
         updated = extractor.updated_wheels()
+        rows = extractor.feature_rows()
         if refreshed:
-            mu = self.network.one(extractor.feature_rows())
+            mu = self.network.one(rows)
             if False in updated:  # the others keep their estimates
                 mu = [new if r else old for new, old, r in zip(mu, self.mu_net, updated)]
             self.mu_net = mu
@@ -154,13 +155,12 @@ class FrictionEstimator(PerWheelEstimator):
         if self.road_memory is None:  # a paper input set: the network's estimates as they are
             published = self.mu_net
         else:
-            floored = self.floor.apply(self.mu_net, extractor.braking, extractor.feature_rows(), updated)
+            floored = self.floor.apply(self.mu_net, extractor.braking, rows, updated)
             published = self.road_memory.follow(floored, sample.vx, self.floor.floors)
         if refreshed or published != self._mu_hat:
             self._mu_hat = list(published)
             self._road_class = road_classes(self._mu_hat, self._estimated)
         if sample.mass != self._domain_mass:
-            rows = extractor.feature_rows()
             self._in_domain = self.domain.in_domain_flags(rows, sample.mass, self._estimated)
             self._domain_mass = sample.mass
         return extractor.published_wheels()

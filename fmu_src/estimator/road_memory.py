@@ -79,7 +79,8 @@ class RoadMemory:
             return mu
         self.distance += (vx if vx > 0.0 else 0.0) * self.sample_time
         current = math.floor(self.distance / BIN_LENGTH)
-        evidence = is_evidence(mu[0], floors[0]) or is_evidence(mu[1], floors[1])
+        # is_evidence of either front wheel, written out (two calls less at every grid sample)
+        evidence = mu[0] < ICE_MAX or mu[1] < ICE_MAX or floors[0] != 0.0 or floors[1] != 0.0
         if evidence or self.evidence_bin > self.filled - self.size:
             self._record(current, mu, floors)
             if evidence and current > self.filled:
