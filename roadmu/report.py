@@ -323,9 +323,10 @@ def _header_lines(evaluation: Evaluation, context: ReportContext) -> list[str]:
         f"**Default input set of the estimator FMUs: {default_input_set()}** (`input_set`'s start value; "
         "chosen on the foreign-vehicle suite's dev part, never on this catalogue or the suite's test part). "
         "Its estimates are the network's raised by the friction floor (a wheel that has used more friction "
-        "than a road class allows is not on it; fmu_src/estimator/friction_floor.py) and lowered by the road "
-        "memory (a rear wheel takes its front wheel's ice reading and floor of the same road; road_memory.py); the "
-        "paper's sets 4-6 are their networks alone.",
+        "than a road class allows is not on it; fmu_src/estimator/friction_floor.py), lowered by the friction "
+        "ceiling (an axle whose wheels slip far at little used friction is on ice; friction_ceiling.py) and by "
+        "the road memory (a rear wheel takes its front wheel's ice reading and floor of the same road; "
+        "road_memory.py); the paper's sets 4-6 are their networks alone.",
     ]
     if context.weights_status:
         out += ["", f"**Weights: {context.weights_status}.** {context.weights_summary or ''}".rstrip()]

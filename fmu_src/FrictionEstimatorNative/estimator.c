@@ -142,6 +142,7 @@ void estimator_init(Estimator *est, const EstimatorParams *params)
         const NetworkWeights *net = network_for_input_set(params->input_set);
         const int physics = net && net->n_features > N_PAPER_FEATURES;
         friction_floor_init(&est->floor, physics, params->sample_time, est->params.buffer_length);
+        friction_ceiling_init(&est->ceiling, physics, params->sample_time, est->params.buffer_length);
         road_memory_init(&est->memory, params, physics);
     }
     for (i = 0; i < N_WHEELS; i++) {
@@ -192,11 +193,14 @@ int estimator_step(Estimator *est, double t, double vx, const double omega[N_WHE
         }
     }
     {
-        double floored[N_WHEELS];
+        double limited[N_WHEELS], floors[N_WHEELS];
         friction_floor_apply(&est->floor, est->mu_net, fs->braking, (const double(*)[N_FEATURES])fs->features,
-                             fs->updated, floored);
-        road_memory_follow(&est->memory, est->params.wheelbase, est->params.sample_time, floored,
-                           est->floor.floors, sample->vx, est->mu_hat);
+                             fs->updated, limited);
+        friction_ceiling_apply(&est->ceiling, limited, fs->braking, (const double(*)[N_FEATURES])fs->features,
+                               fs->updated);
+        for (i = 0; i < N_WHEELS; i++) floors[i] = est->ceiling.capped[i] ? 0.0 : est->floor.floors[i];
+        road_memory_follow(&est->memory, est->params.wheelbase, est->params.sample_time, limited, floors,
+                           sample->vx, est->mu_hat);
     }
     for (i = 0; i < N_WHEELS; i++)
         est->road_class[i] = est->estimated[i] ? road_class_of(est->mu_hat[i]) : ROAD_CLASS_UNKNOWN;

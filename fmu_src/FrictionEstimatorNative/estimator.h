@@ -15,6 +15,7 @@
 #include "guard.h"
 #include "network.h"
 #include "domain.h"
+#include "friction_ceiling.h"
 #include "friction_floor.h"
 
 typedef struct {
@@ -56,8 +57,9 @@ typedef struct {
     FeatureParams feature_params;
     GuardState guard;
     FeatureState features;
-    double mu_net[N_WHEELS]; /* the network's own estimates; mu_hat publishes them (floor, road memory) */
+    double mu_net[N_WHEELS]; /* the network's own estimates; mu_hat publishes them (floor, ceiling, road memory) */
     FrictionFloor floor;
+    FrictionCeiling ceiling;
     RoadMemory memory;
     double mu_hat[N_WHEELS];
     int estimated[N_WHEELS];

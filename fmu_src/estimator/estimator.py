@@ -6,7 +6,8 @@ eq. 5 network (network.py). Outputs, per wheel (fl, fr, rl, rr):
 
 - ``mu_hat`` [1]: the latest estimate, held outside the braking window; ``mu_default`` before the
   first estimate of that wheel; at input set 7 raised to the class the wheel's recently used
-  friction leaves (friction_floor.py), then a rear wheel's lowered to its same-side front wheel's
+  friction leaves (friction_floor.py), lowered to ice where the wheel's axle slips far at little
+  used friction (friction_ceiling.py), then a rear wheel's lowered to its same-side front wheel's
   ice reading of the road under it and raised to that front wheel's floor there (road_memory.py);
 - ``valid``: True while the estimate is backed by the current braking, i.e. a braking is in
   progress, the wheel got an estimate since its onset, and the wheel's last ``buffer_length``
@@ -29,6 +30,8 @@ from pathlib import Path
 from .calibration import CALIBRATION_NAMES, PAPER_CAR
 from .domain import Domain
 from .features import FEATURE_NAMES, INPUT_SET_FEATURES, PAPER_FEATURE_NAMES, FeatureParams
+from .friction_ceiling import STATE_FIELDS as CEILING_FIELDS
+from .friction_ceiling import FrictionCeiling
 from .friction_floor import STATE_FIELDS as FLOOR_FIELDS
 from .friction_floor import FrictionFloor
 from .inputs import CheckedSample, InputLimits
@@ -126,6 +129,7 @@ class FrictionEstimator(PerWheelEstimator):
         self.mu_net = list(self._mu_hat)  # the network's own estimates; mu_hat publishes them
         p = self.params
         self.floor = FrictionFloor(p.sample_time, p.buffer_length) if physics else None
+        self.ceiling = FrictionCeiling(p.sample_time, p.buffer_length) if physics else None
         self.road_memory = RoadMemory(p.wheelbase, p.sample_time, p.mu_default) if physics else None
         self.messages = [
             ("warning", text)
@@ -138,7 +142,7 @@ class FrictionEstimator(PerWheelEstimator):
 
     def _update(self, sample: CheckedSample) -> list[bool]:
         """The network's estimate for the wheels whose features were refreshed, published through
-        the friction floor and the road memory at set 7 (every grid sample: evidence ages and the car
+        the friction floor, the friction ceiling and the road memory at set 7 (every grid sample: evidence ages and the car
         moves on); ``in_domain`` from the present mass and features. Backed: the wheels the extractor
         publishes in this braking. Plain Python on the four wheels' values (per_wheel.py)."""
         extractor = self.extractor
@@ -152,8 +156,11 @@ class FrictionEstimator(PerWheelEstimator):
         if self.road_memory is None:  # a paper input set: the network's estimates as they are
             published = self.mu_net
         else:
-            floored = self.floor.apply(self.mu_net, extractor.braking, extractor.feature_rows(), updated)
-            published = self.road_memory.follow(floored, sample.vx, self.floor.floors)
+            rows = extractor.feature_rows()
+            floored = self.floor.apply(self.mu_net, extractor.braking, rows, updated)
+            capped = self.ceiling.apply(floored, extractor.braking, rows, updated)
+            floors = [0.0 if c else f for f, c in zip(self.floor.floors, self.ceiling.capped)]
+            published = self.road_memory.follow(capped, sample.vx, floors)
         if refreshed or published != self._mu_hat:
             self._mu_hat = list(published)
             self._road_class = [
@@ -193,6 +200,7 @@ class FrictionEstimator(PerWheelEstimator):
         own = {"mu_net": list(self.mu_net)}
         if self.road_memory is not None:
             own["floor"] = snapshot(self.floor, FLOOR_FIELDS)
+            own["ceiling"] = snapshot(self.ceiling, CEILING_FIELDS)
             own["road_memory"] = snapshot(self.road_memory, MEMORY_FIELDS)
         return own
 
@@ -200,6 +208,7 @@ class FrictionEstimator(PerWheelEstimator):
         self.mu_net = [float(v) for v in data["mu_net"]]
         if self.road_memory is not None:
             restore(self.floor, FLOOR_FIELDS, data["floor"])
+            restore(self.ceiling, CEILING_FIELDS, data["ceiling"])
             restore(self.road_memory, MEMORY_FIELDS, data["road_memory"])
 
     def set_state(self, data: dict) -> None:
