@@ -3,7 +3,6 @@
  * is on ice. */
 #include "friction_ceiling.h"
 
-#include <math.h>
 
 static const int AXLE_MATE[N_WHEELS] = {1, 0, 3, 2}; /* fl <-> fr, rl <-> rr */
 
@@ -12,7 +11,7 @@ static void clear(FrictionCeiling *ceiling)
 {
     int i, b;
     for (i = 0; i < N_WHEELS; i++) {
-        for (b = 0; b < FLOOR_BLOCKS; b++) ceiling->evidence[i][b] = 0;
+        for (b = 0; b < FLOOR_BLOCKS; b++) ceiling->evidence[i][b] = 0.0;
         ceiling->runs[i] = 0;
         ceiling->slipping[i] = 0;
     }
@@ -22,26 +21,12 @@ static void clear(FrictionCeiling *ceiling)
 
 void friction_ceiling_init(FrictionCeiling *ceiling, int active, double sample_time, int buffer_length)
 {
-    const double blocks = nearbyint(FLOOR_WINDOW / FLOOR_BLOCKS / sample_time); /* Python's round */
     int i;
     ceiling->active = active;
-    ceiling->block_samples = blocks > 1.0 ? (int)blocks : 1;
+    ceiling->block_samples = friction_block_samples(sample_time);
     ceiling->hold_samples = buffer_length;
     for (i = 0; i < N_WHEELS; i++) ceiling->capped[i] = 0;
     clear(ceiling);
-}
-
-/* FrictionCeiling._age_blocks: every block_samples grid samples the oldest blocks give way. */
-static void age_blocks(FrictionCeiling *ceiling)
-{
-    int i, b;
-    ceiling->age++;
-    if (ceiling->age < ceiling->block_samples) return;
-    ceiling->age = 0;
-    for (i = 0; i < N_WHEELS; i++) {
-        for (b = FLOOR_BLOCKS - 1; b > 0; b--) ceiling->evidence[i][b] = ceiling->evidence[i][b - 1];
-        ceiling->evidence[i][0] = 0;
-    }
 }
 
 /* FrictionCeiling._take: evidence once wheel i and its axle mate have slipped far at little friction on
@@ -49,7 +34,7 @@ static void age_blocks(FrictionCeiling *ceiling)
 static void take(FrictionCeiling *ceiling, int i)
 {
     ceiling->runs[i] = ceiling->slipping[i] && ceiling->slipping[AXLE_MATE[i]] ? ceiling->runs[i] + 1 : 0;
-    if (ceiling->runs[i] >= ceiling->hold_samples) ceiling->evidence[i][0] = 1;
+    if (ceiling->runs[i] >= ceiling->hold_samples) ceiling->evidence[i][0] = 1.0;
 }
 
 void friction_ceiling_apply(FrictionCeiling *ceiling, double mu[N_WHEELS], int braking,
@@ -63,14 +48,14 @@ void friction_ceiling_apply(FrictionCeiling *ceiling, double mu[N_WHEELS], int b
         return;
     }
     ceiling->armed = 1;
-    age_blocks(ceiling);
+    ceiling->age = friction_blocks_age(ceiling->evidence, ceiling->age, ceiling->block_samples);
     for (i = 0; i < N_WHEELS; i++)
         if (updated[i])
             ceiling->slipping[i] = features[i][FEATURE_SLIP_ADAPTED] >= CEILING_SLIP_SATURATED &&
                                    features[i][FEATURE_MU_USED] < ROAD_ICE_MAX;
     for (i = 0; i < N_WHEELS; i++) {
         if (updated[i]) take(ceiling, i);
-        for (b = 0; b < FLOOR_BLOCKS; b++) ceiling->capped[i] |= ceiling->evidence[i][b];
+        for (b = 0; b < FLOOR_BLOCKS; b++) ceiling->capped[i] |= ceiling->evidence[i][b] > 0.0;
         if (ceiling->capped[i] && mu[i] > CEILING_MU) mu[i] = CEILING_MU;
     }
 }

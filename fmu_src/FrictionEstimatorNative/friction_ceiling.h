@@ -4,12 +4,13 @@
 #define FRICTION_CEILING_H
 
 #include "estimator_constants.h"
+#include "friction_floor.h"
 
 typedef struct {
     int active;                           /* 1 with the physics input set */
     int block_samples;                    /* grid samples per block */
     int hold_samples;                     /* buffer_length: the persistence */
-    int evidence[N_WHEELS][FLOOR_BLOCKS]; /* per wheel: evidence in each block, the newest first */
+    double evidence[N_WHEELS][FLOOR_BLOCKS]; /* per wheel: evidence (1) in each block, the newest first */
     int age;                              /* grid samples in the newest block */
     int runs[N_WHEELS];                   /* refreshed samples in a row with the wheel's axle slipping */
     int slipping[N_WHEELS];               /* the wheel's last refreshed sample slipped far at little friction */

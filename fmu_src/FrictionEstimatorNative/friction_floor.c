@@ -18,26 +18,29 @@ static void clear(FrictionFloor *floor)
     floor->armed = 0;
 }
 
-void friction_floor_init(FrictionFloor *floor, int active, double sample_time, int buffer_length)
+int friction_block_samples(double sample_time)
 {
     const double blocks = nearbyint(FLOOR_WINDOW / FLOOR_BLOCKS / sample_time); /* Python's round */
-    floor->active = active;
-    floor->block_samples = blocks > 1.0 ? (int)blocks : 1;
-    floor->hold_samples = buffer_length;
-    clear(floor);
+    return blocks > 1.0 ? (int)blocks : 1;
 }
 
-/* FrictionFloor._age_blocks: every block_samples grid samples the oldest block floors give way. */
-static void age_blocks(FrictionFloor *floor)
+int friction_blocks_age(double evidence[N_WHEELS][FLOOR_BLOCKS], int age, int samples)
 {
     int i, b;
-    floor->age++;
-    if (floor->age < floor->block_samples) return;
-    floor->age = 0;
+    if (++age < samples) return age;
     for (i = 0; i < N_WHEELS; i++) {
-        for (b = FLOOR_BLOCKS - 1; b > 0; b--) floor->evidence[i][b] = floor->evidence[i][b - 1];
-        floor->evidence[i][0] = 0.0;
+        for (b = FLOOR_BLOCKS - 1; b > 0; b--) evidence[i][b] = evidence[i][b - 1];
+        evidence[i][0] = 0.0;
     }
+    return 0;
+}
+
+void friction_floor_init(FrictionFloor *floor, int active, double sample_time, int buffer_length)
+{
+    floor->active = active;
+    floor->block_samples = friction_block_samples(sample_time);
+    floor->hold_samples = buffer_length;
+    clear(floor);
 }
 
 /* FrictionFloor._take: a refreshed sample of wheel i; its saturation or lock drops the evidence, else its
@@ -80,7 +83,7 @@ void friction_floor_apply(FrictionFloor *floor, const double mu[N_WHEELS], int b
         return;
     }
     floor->armed = 1;
-    age_blocks(floor);
+    floor->age = friction_blocks_age(floor->evidence, floor->age, floor->block_samples);
     for (i = 0; i < N_WHEELS; i++) {
         double value;
         if (floor->settle[i]) floor->settle[i]--;

@@ -19,6 +19,14 @@ typedef struct {
 
 void friction_floor_init(FrictionFloor *floor, int active, double sample_time, int buffer_length);
 
+/* friction_floor.py block_samples: grid samples per block of FLOOR_WINDOW / FLOOR_BLOCKS (at least one). */
+int friction_block_samples(double sample_time);
+
+/* friction_floor.py age_blocks: one more grid sample of `evidence` (FLOOR_BLOCKS values per wheel, the
+ * newest first) whose newest block holds `age` samples; every `samples` grid samples the oldest blocks
+ * give way to empty (0) ones. Returns the new age (the friction ceiling ages its evidence the same way). */
+int friction_blocks_age(double evidence[N_WHEELS][FLOOR_BLOCKS], int age, int samples);
+
 /* FrictionFloor.apply: take this grid sample's evidence (the feature rows of the updated wheels) and
  * write into `published` the estimates `mu` raised to each wheel's floor (kept in `floors` for the road
  * memory). */

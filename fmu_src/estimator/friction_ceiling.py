@@ -42,7 +42,7 @@ snow read 1.6 % without one.
 from __future__ import annotations
 
 from .features import FEATURE_NAMES
-from .friction_floor import BLOCKS, MU_USED, block_samples
+from .friction_floor import BLOCKS, MU_USED, age_blocks, block_samples
 from .road_class import ICE, ICE_MAX, REFERENCE_MU
 
 SLIP_SATURATED = 0.15  # 1, slip relative to free rolling at and beyond which a tyre is at or past its peak
@@ -86,7 +86,7 @@ class FrictionCeiling:
             self.capped = [False] * 4
             return mu
         self.armed = True
-        self._age_blocks()
+        self.age = age_blocks(self.evidence, self.age, self.block_samples, False)
         for wheel in range(4):
             if updated[wheel]:
                 row = features[wheel]
@@ -110,13 +110,3 @@ class FrictionCeiling:
             self.runs[wheel] = 0
         if self.runs[wheel] >= self.hold_samples:
             self.evidence[BLOCKS * wheel] = True
-
-    def _age_blocks(self) -> None:
-        """One more grid sample: every ``block_samples`` the oldest blocks give way to new ones."""
-        self.age += 1
-        if self.age < self.block_samples:
-            return
-        self.age = 0
-        for base in range(0, 4 * BLOCKS, BLOCKS):
-            self.evidence[base + 1 : base + BLOCKS] = self.evidence[base : base + BLOCKS - 1]
-            self.evidence[base] = False

@@ -62,6 +62,19 @@ def block_samples(sample_time: float) -> int:
     return max(1, round(WINDOW / BLOCKS / sample_time))
 
 
+def age_blocks(evidence: list, age: int, samples: int, empty: float | bool) -> int:
+    """One more grid sample of ``evidence`` (``BLOCKS`` values per wheel, the newest first) whose newest
+    block holds ``age`` samples: every ``samples`` grid samples the oldest blocks give way to ``empty``
+    new ones. Returns the new age (the friction ceiling ages its evidence the same way)."""
+    age += 1
+    if age < samples:
+        return age
+    for base in range(0, 4 * BLOCKS, BLOCKS):
+        evidence[base + 1 : base + BLOCKS] = evidence[base : base + BLOCKS - 1]
+        evidence[base] = empty
+    return 0
+
+
 class FrictionFloor:
     """Per wheel, the friction used over the last second of braking, and the floor it puts under mu."""
 
@@ -96,7 +109,7 @@ class FrictionFloor:
             self.floors = [0.0] * 4
             return mu
         self.armed = True
-        self._age_blocks()
+        self.age = age_blocks(self.evidence, self.age, self.block_samples, 0.0)
         published = list(mu)
         floors = self.floors = [0.0] * 4
         for wheel in range(4):
@@ -132,13 +145,3 @@ class FrictionFloor:
             return
         if floor > self.evidence[base]:
             self.evidence[base] = floor
-
-    def _age_blocks(self) -> None:
-        """One more grid sample: every ``block_samples`` the oldest block floors give way to new ones."""
-        self.age += 1
-        if self.age < self.block_samples:
-            return
-        self.age = 0
-        for base in range(0, 4 * BLOCKS, BLOCKS):
-            self.evidence[base + 1 : base + BLOCKS] = self.evidence[base : base + BLOCKS - 1]
-            self.evidence[base] = 0.0
