@@ -3,7 +3,6 @@
  * is on ice. */
 #include "friction_ceiling.h"
 
-
 static const int AXLE_MATE[N_WHEELS] = {1, 0, 3, 2}; /* fl <-> fr, rl <-> rr */
 
 /* FrictionCeiling.clear: forget every wheel's evidence (a braking ended). */
