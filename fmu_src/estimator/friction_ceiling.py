@@ -1,13 +1,15 @@
 """Input set 7's friction ceiling: an axle whose wheels slip far while using little friction is on ice.
 
-The friction floor's mirror image (friction_floor.py). A wheel at a slip relative to free rolling of
-``SLIP_SATURATED`` (15 %) or more is at or past its tyre's peak on every trained tyre law (the Magic
-Formulas peak at 11-25 % slip on their softest tyre, the brush model's sliding starts at 3 mu / k); if
-it then transmits less than the ice band's friction (``mu_used`` < 0.2, the first ``road_class``
-boundary), its road is ice, whatever its tyre: the published estimate is at most ice's reference value
-(:data:`.road_class.REFERENCE_MU`). Below saturation the network cannot tell a stiff tyre on ice from a
-tyre on asphalt: a wheel that the ABS lets roll again between its cycles, or the first samples of a
-wheel that has just met ice, look like light braking on a good road.
+The friction floor's mirror image (friction_floor.py). At a slip relative to free rolling of
+``SLIP_SATURATED`` (15 %) every trained tyre law transmits at least 0.24 of the load on snow and 0.74
+on asphalt, and at most 0.1 on ice (the steady curves of VehicleDynamics' tyre models 0, 1 and 3 over
+the fleet's stiffness and shape scales 0.6-1.6 and 0.85-1.15; the softest Magic Formula snow tyre
+gives the 0.24). So a wheel that slips that far while it transmits less than the ice band's friction
+(``mu_used`` < 0.2, the first ``road_class`` boundary) is on ice, whatever its tyre: the published
+estimate is then at most ice's reference value (:data:`.road_class.REFERENCE_MU`). Below saturation
+the network cannot tell a stiff tyre on ice from a tyre on asphalt: a wheel that the ABS lets roll
+again between its cycles, or the first samples of a wheel that has just met ice, look like light
+braking on a good road.
 
 Evidence must be both wheels' and last:
 
