@@ -35,6 +35,7 @@ TARGET_NORMAL_MEAN = 0.05  # outlier share, mean over the normal runs
 TARGET_EXTREME_EACH = 0.10  # outlier share, every abs / jump / split run
 TARGET_MAE = 0.06  # mean MAE over the runs
 TYRE_LABELS = {0: "MF, mu-shaped", 1: "MF, peak-scaled", 2: "Burckhardt", 3: "brush"}
+PLOT_PATH = "figures/foreign_outliers.png"  # the section's bar chart, relative to the report's folder
 
 
 def deceleration_over_g(time: np.ndarray, vx: np.ndarray) -> np.ndarray:
@@ -231,7 +232,8 @@ def markdown_section(result: TransferResult, part: str | None) -> str:
         lines.append(f"- `{vehicle}`: {result.suite.descriptions[vehicle]}")
     lines += ["", "### Targets", "", markdown_table(target_rows(result), align_left=3)]
     lines += ["", "### Per family", "", markdown_table(family_rows(result), align_left=2)]
-    lines += ["", "### Per run", "", markdown_table(run_rows(result), align_left=6)]
+    lines += ["", "### Per run", "", f"![outliers per run]({PLOT_PATH})", ""]
+    lines += [markdown_table(run_rows(result), align_left=6)]
     return "\n".join(lines)
 
 

@@ -89,6 +89,8 @@ def test_evaluate_scores_foreign_runs_with_evaluates_code(fmu_dir, tmp_path):
     assert "vehicles not seen in training" in report and "saloon_1100" in report and "Burckhardt" in report
     assert "### Targets" in report and "| 6-input | abs, jump, split: every run <= 10 % |" in report
     assert "targets met, 6-input:" in result.stdout
+    assert "![outliers per run](figures/foreign_outliers.png)" in report
+    assert (out / "figures" / "foreign_outliers.png").read_bytes()[:4] == b"\x89PNG"
     with (out / "foreign_runs.csv").open() as stream:
         rows = list(csv.DictReader(stream))
     assert [row["run"] for row in rows] == [runs]

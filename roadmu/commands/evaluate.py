@@ -44,7 +44,16 @@ from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
 from roadmu.scenarios.catalogue import vehicle_default
 from roadmu.scenarios.foreign import foreign_suite
 from roadmu.scoring import WHEELS
-from roadmu.transfer import TransferResult, family_rows, markdown_section, run_rows, score_suite, summary_text
+from roadmu.transfer import (
+    PLOT_PATH,
+    TransferResult,
+    family_rows,
+    markdown_section,
+    run_rows,
+    score_suite,
+    summary_text,
+)
+from roadmu.transfer_plot import save_transfer_plot
 from roadmu.variants import MODEL_BASED, MODEL_BASED_FMU_NAME, label, model_based_variant
 
 INPUT_SET_LABELS = {
@@ -173,6 +182,7 @@ def write_foreign(result: TransferResult, part: str | None, out: Path) -> tuple[
             writer.writeheader()
             writer.writerows(rows)
         written.append(path)
+    written.append(save_transfer_plot(result, out / PLOT_PATH))
     path = out / "foreign.md"
     path.write_text(
         "# roadmu evaluation: vehicles not seen in training\n\n"

@@ -151,11 +151,15 @@ def _feature_lines() -> list[str]:
         "",
         "/* friction_ceiling.py */",
         _define(
-            "CEILING_SLIP_SATURATED", friction_ceiling.SLIP_SATURATED, "adapted slip at or past the tyre's peak"
+            "CEILING_SLIP_SATURATED",
+            friction_ceiling.SLIP_SATURATED,
+            "adapted slip at or past the tyre's peak",
         ),
         _define("CEILING_MU", friction_ceiling.CEILING, "[1] the ceiling: ice's reference value"),
         _define(
-            "FEATURE_SLIP_ADAPTED", friction_ceiling.SLIP_ADAPTED, "index of the adapted slip among the features"
+            "FEATURE_SLIP_ADAPTED",
+            friction_ceiling.SLIP_ADAPTED,
+            "index of the adapted slip among the features",
         ),
     ]
 
