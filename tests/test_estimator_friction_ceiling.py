@@ -141,3 +141,49 @@ def _outlier_share(result: np.ndarray, mu: np.ndarray) -> float:
         estimate={w: mu[:, j] for j, w in enumerate(WHEELS)},
     )
     return score_run(trace).overall.outlier_share
+
+
+def _reference(samples, hold: int, block: int) -> list[list[float]]:
+    """The rule as the module docstring states it, without fast paths: per wheel the refreshed samples
+    in a row with the wheel and its axle mate slipping far at little friction; evidence in the block
+    of the sample it arises in; capped while any of the last BLOCKS blocks has evidence."""
+    runs, slipping, blocks, age, out = [0] * 4, [False] * 4, [[False] * BLOCKS for _ in range(4)], 0, []
+    for mu, braking, rows, updated in samples:
+        if not braking:
+            runs, slipping, blocks, age = [0] * 4, [False] * 4, [[False] * BLOCKS for _ in range(4)], 0
+            out.append(list(mu))
+            continue
+        age += 1
+        if age == block:
+            age, blocks = 0, [[False, *b[:-1]] for b in blocks]
+        for w in range(4):
+            if updated[w]:
+                slipping[w] = rows[w][SLIP_ADAPTED] >= SLIP_SATURATED and rows[w][MU_USED] < 0.2
+        for w in range(4):
+            if updated[w]:
+                runs[w] = runs[w] + 1 if slipping[w] and slipping[(1, 0, 3, 2)[w]] else 0
+                blocks[w][0] = blocks[w][0] or runs[w] >= hold
+        out.append([min(m, 0.1) if any(blocks[w]) else m for w, m in enumerate(mu)])
+    return out
+
+
+def test_the_ceiling_gives_what_its_rule_states_on_random_brakings():
+    # random slips around the threshold, used friction around the ice band, wheels refreshed at random
+    # and brakings that end: the fast paths (no wheel slipping, no evidence) change nothing
+    rng = np.random.default_rng(7)
+    samples = []
+    for k in range(6000):
+        braking = (k // 700) % 4 != 3
+        if k % 30 == 0:  # per 0.3 s and wheel: how often it slips far at little friction
+            share = rng.choice([0.0, 0.8, 0.9, 1.0], 4)
+        draw = rng.random()  # one draw for all wheels: a whole axle stops slipping at once, too
+        rows = [
+            _row(0.2, 0.1) if draw < share[w] else _row(float(rng.uniform(0.1, 0.2)), 0.25) for w in range(4)
+        ]
+        updated = [bool(u) for u in rng.random(4) < 0.95]
+        samples.append(([float(m) for m in rng.uniform(0.0, 1.0, 4)], braking, rows, updated))
+    ceiling = FrictionCeiling(SAMPLE_TIME, BUFFER_LENGTH)
+    published = [ceiling.apply(list(mu), braking, rows, updated) for mu, braking, rows, updated in samples]
+    expected = _reference(samples, BUFFER_LENGTH, round(WINDOW / BLOCKS / SAMPLE_TIME))
+    assert published == expected
+    assert sum(p != list(s[0]) for p, s in zip(published, samples, strict=True)) > 100  # it did act

@@ -89,16 +89,29 @@ class FrictionCeiling:
             return mu
         self.armed = True
         self.age = age_blocks(self.evidence, self.age, self.block_samples, False)
+        slipping = self.slipping
         for wheel in range(4):
             if updated[wheel]:
                 row = features[wheel]
-                self.slipping[wheel] = row[SLIP_ADAPTED] >= SLIP_SATURATED and row[MU_USED] < ICE_MAX
+                slipping[wheel] = row[SLIP_ADAPTED] >= SLIP_SATURATED and row[MU_USED] < ICE_MAX
+        if True in slipping:
+            for wheel in range(4):
+                if updated[wheel]:
+                    self._take(wheel)
+        else:  # the common case: no wheel slips far, every refreshed wheel's run ends
+            runs = self.runs
+            self.runs = [0 if updated[w] else runs[w] for w in range(4)]
+        if True not in self.evidence:  # no evidence on any wheel: nothing to lower
+            self.capped = [False] * 4
+            return mu
+        return self._lowered(mu)
+
+    def _lowered(self, mu: list[float]) -> list[float]:
+        """``mu`` lowered to the ceiling on the wheels with evidence in any block (``capped``)."""
         published = list(mu)
         for wheel in range(4):
-            if updated[wheel]:
-                self._take(wheel)
             base = BLOCKS * wheel
-            capped = self.capped[wheel] = any(self.evidence[base : base + BLOCKS])
+            capped = self.capped[wheel] = True in self.evidence[base : base + BLOCKS]
             if capped and published[wheel] > CEILING:
                 published[wheel] = CEILING
         return published
