@@ -66,6 +66,19 @@ def block_samples(sample_time: float) -> int:
     return max(1, round(WINDOW / BLOCKS / sample_time))
 
 
+def age_blocks(evidence: list, age: int, samples: int, empty: float | bool) -> int:
+    """One more grid sample of ``evidence`` (``BLOCKS`` values per wheel, the newest first) whose newest
+    block holds ``age`` samples: every ``samples`` grid samples the oldest blocks give way to ``empty``
+    new ones. Returns the new age (the friction ceiling ages its evidence the same way)."""
+    age += 1
+    if age < samples:
+        return age
+    for base in range(0, 4 * BLOCKS, BLOCKS):
+        evidence[base + 1 : base + BLOCKS] = evidence[base : base + BLOCKS - 1]
+        evidence[base] = empty
+    return 0
+
+
 class FrictionFloor:
     """Per wheel, the friction used over the last second of braking, and the floor it puts under mu."""
 
@@ -111,9 +124,9 @@ class FrictionFloor:
                 self.clear()
             return mu
         self.armed = True
-        self.age += 1
-        if self.age >= self.block_samples:
-            self._new_block()
+        self.age = age_blocks(self.evidence, self.age, self.block_samples, 0.0)
+        if self.age == 0:  # the blocks moved on: the oldest block floors are gone
+            self.floors = self._block_maxima()
         if self.settle != _SETTLED:
             self.settle = [count - 1 if count else 0 for count in self.settle]
         if True in updated:
@@ -170,12 +183,3 @@ class FrictionFloor:
     def _block_maxima(self) -> list[float]:
         """Each wheel's floor [1] from its block floors."""
         return [max(self.evidence[base : base + BLOCKS]) for base in range(0, 4 * BLOCKS, BLOCKS)]
-
-    def _new_block(self) -> None:
-        """Every ``block_samples`` grid samples (``age`` counts them): the oldest block floors give way
-        to new ones."""
-        self.age = 0
-        for base in range(0, 4 * BLOCKS, BLOCKS):
-            self.evidence[base + 1 : base + BLOCKS] = self.evidence[base : base + BLOCKS - 1]
-            self.evidence[base] = 0.0
-        self.floors = self._block_maxima()
