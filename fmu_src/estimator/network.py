@@ -121,7 +121,9 @@ class Network:
     def one(self, features) -> list[float]:
         """mu_hat [1] of the four wheels for the raw features [4, >= n] (an array or plain rows) of
         one sample (columns past n are ignored), clipped to ``output_range``, as a list: what :meth:`__call__` gives within a
-        few ulp, in nine numpy calls."""
+        few ulp, in nine numpy calls, for finite features. A NaN feature of one wheel makes all four NaN here
+        (the block-diagonal products multiply it by the other wheels' zero weights), where :meth:`__call__`
+        gives NaN for that wheel only; the FMU's input guard never passes a non-finite feature."""
         low, high = self.output_range
         mus = self._one(features)
         if low <= min(mus) and max(mus) <= high:  # all inside (min, max skip a NaN not first): as is

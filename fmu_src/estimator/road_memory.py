@@ -20,8 +20,8 @@ equal at 3-8x sensor noise, -3 to +5 bar pressure offsets and 20 % pressure gain
 
 The memory is a ring of ``BIN_LENGTH`` bins of road behind the front axle, the distance travelled
 integrated from the vehicle speed at every point of the sample grid (``vx * sample_time``, ``vx`` floored
-at 0); each bin holds the front wheels' estimates from the last sample in it (bins the car skipped at
-speed get that sample's too), and their floors. Wheelbases beyond ``WHEELBASE_MAX`` switch it off (the
+at 0); each bin holds the front wheels' estimates from the first sample that reaches it (bins the car
+skipped at speed get that sample's too), and their floors. Wheelbases beyond ``WHEELBASE_MAX`` switch it off (the
 C twin sizes its ring by it). Constants are the project's choice; the paper estimates each wheel alone.
 """
 
