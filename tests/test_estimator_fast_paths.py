@@ -1,4 +1,4 @@
-"""The estimator's fast paths (issue 13) give what the general paths give, value for value.
+"""The estimator's fast paths (the Python FMU's cost per step) give what the general paths give, value for value.
 
 - a communication step between sample-grid points (``between_grid_points``) leaves the estimator as
   the full ``advance`` leaves it, at any step pattern;

@@ -60,7 +60,7 @@ def test_model_description_is_the_generated_one(fmu_dir, name):
 @pytest.mark.parametrize("causality", ["input", "output"])
 def test_the_empty_baseline_has_the_estimators_inputs_and_outputs(causality):
     # pythonfmu calls one getter or setter per value reference: a baseline with fewer outputs would
-    # charge the estimator for FMI plumbing of its own (roadmu bench's ratio, issue 13).
+    # charge the estimator for FMI plumbing of its own (roadmu bench's ratio).
     def signature(name: str) -> list[tuple[str, str]]:
         return [
             (v.name, v.type)
