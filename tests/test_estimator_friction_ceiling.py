@@ -7,6 +7,8 @@ of the foreign suite's dev part it lowers only wheels on ice."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -115,12 +117,18 @@ def _published(result: np.ndarray, calibration: dict, keep: bool) -> np.ndarray:
     return np.array(rows)
 
 
-def test_on_a_mu_jump_the_ceiling_lowers_only_wheels_on_ice(vehicle_fmu):
-    # the dev part's suv_3400 (3400 kg, heavy front-biased brakes) brakes with full ABS from asphalt
-    # onto ice: its wheels read asphalt for a while on ice without the ceiling
+@pytest.fixture(scope="module")
+def suv_jump(vehicle_fmu) -> tuple[np.ndarray, dict]:
+    """The dev part's suv_3400 (3400 kg, heavy front-biased brakes) braking with full ABS from asphalt
+    onto ice: the vehicle FMU's record and the estimator calibration of that car."""
     scenario = suite_scenario("foreign", "suv_3400_jump_asphalt_ice_70")
-    result = simulate_scenario(scenario, vehicle_fmu)
     calibration = estimator_calibration(scenario, set(EstimatorParams.__dataclass_fields__))
+    return simulate_scenario(scenario, vehicle_fmu), calibration
+
+
+def test_on_a_mu_jump_the_ceiling_lowers_only_wheels_on_ice(suv_jump):
+    # its wheels read asphalt for a while on ice without the ceiling
+    result, calibration = suv_jump
     with_ceiling, without = _published(result, calibration, True), _published(result, calibration, False)
     truth = np.stack([result[f"mu_{w}"] for w in WHEELS], axis=1)
     lowered = with_ceiling < without
@@ -187,3 +195,34 @@ def test_the_ceiling_gives_what_its_rule_states_on_random_brakings():
     expected = _reference(samples, BUFFER_LENGTH, round(WINDOW / BLOCKS / SAMPLE_TIME))
     assert published == expected
     assert sum(p != list(s[0]) for p, s in zip(published, samples, strict=True)) > 100  # it did act
+
+
+def test_a_state_saved_while_the_ceiling_holds_restores_it(suv_jump):
+    # get_state while front wheels are capped on the ice; a fresh estimator given that state goes on
+    # exactly as the original (the ceiling's evidence, runs and slipping flags are state)
+    result, calibration = suv_jump
+    inputs = [
+        (
+            result["time"][k],
+            1e-3,
+            result["vx"][k],
+            [result[f"omega_{w}"][k] for w in WHEELS],
+            [result[f"p_{w}"][k] for w in WHEELS],
+            result["mass"][k],
+        )
+        for k in range(len(result))
+    ]
+    original = FrictionEstimator(EstimatorParams(input_set=7, **calibration))
+    split = None
+    for k, row in enumerate(inputs):
+        original.advance(*row)
+        if original.ceiling.capped[:2] == [True, True] and original.ceiling.runs[0] < BUFFER_LENGTH:
+            split = k + 1  # held by evidence of earlier blocks, a new run under way or not
+            break
+    assert split is not None
+    restored = FrictionEstimator(EstimatorParams(input_set=7, **calibration))
+    restored.set_state(json.loads(json.dumps(original.get_state())))
+    for row in inputs[split:]:
+        original.advance(*row)
+        restored.advance(*row)
+        assert restored.wheel_values("mu_hat") == original.wheel_values("mu_hat")

@@ -93,7 +93,8 @@ class FrictionCeiling:
         for wheel in range(4):
             if updated[wheel]:
                 row = features[wheel]
-                slipping[wheel] = row[SLIP_ADAPTED] >= SLIP_SATURATED and row[MU_USED] < ICE_MAX
+                # bool(): numpy inputs give numpy booleans, which a state's JSON cannot hold
+                slipping[wheel] = bool(row[SLIP_ADAPTED] >= SLIP_SATURATED and row[MU_USED] < ICE_MAX)
         if True in slipping:
             for wheel in range(4):
                 if updated[wheel]:
