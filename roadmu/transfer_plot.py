@@ -31,8 +31,8 @@ COLOURS = {
 def plot_transfer(result: TransferResult) -> Figure:
     """The outlier share [%] of every scored run per estimator, as horizontal bars."""
     labels = [label for label in PLOTTED if label in result.scores]
-    order = [s.name for s in result.evaluation.scenarios]  # the suite's run order within a vehicle
-    names = sorted(order, key=lambda name: (result.suite.vehicle[name], order.index(name)))
+    # by vehicle; the sort is stable, so each vehicle's runs keep the suite's order
+    names = sorted((s.name for s in result.evaluation.scenarios), key=result.suite.vehicle.__getitem__)
     fig, ax = plt.subplots(figsize=(9, 1.5 + 0.42 * len(names)))
     height = 0.8 / max(1, len(labels))
     rows = np.arange(len(names))

@@ -122,7 +122,8 @@ class FrictionEstimator(PerWheelEstimator):
             raise ValueError(
                 f"weights expect features {self.network.feature_names}, input_set needs {expected}"
             )
-        # Input set 7's physics features, friction floor and road memory only where the network reads them.
+        # Input set 7's physics features, friction floor and ceiling, and road memory only where the
+        # network reads them.
         physics = self.n_features > len(PAPER_FEATURE_NAMES)
         super().__init__(self.params, physics_features=physics)
         self.mu_net = list(self._mu_hat)  # the network's own estimates; mu_hat publishes them
@@ -141,9 +142,10 @@ class FrictionEstimator(PerWheelEstimator):
 
     def _update(self, sample: CheckedSample) -> list[bool]:
         """The network's estimate for the wheels whose features were refreshed, published through
-        the friction floor, the friction ceiling and the road memory at set 7 (every grid sample: evidence ages and the car
-        moves on); ``in_domain`` from the present mass and features. Backed: the wheels the extractor
-        publishes in this braking. Plain Python on the four wheels' values (per_wheel.py)."""
+        the friction floor, the friction ceiling and the road memory at set 7 (every grid sample:
+        evidence ages and the car moves on); ``in_domain`` from the present mass and features.
+        Backed: the wheels the extractor publishes in this braking. Plain Python on the four wheels'
+        values (per_wheel.py)."""
         extractor = self.extractor
         refreshed = extractor.any_updated
         updated = extractor.updated_wheels()
@@ -161,7 +163,7 @@ class FrictionEstimator(PerWheelEstimator):
         else:
             floored = self.floor.apply(self.mu_net, extractor.braking, rows, updated)
             capped = self.ceiling.apply(floored, extractor.braking, rows, updated)
-            floors = [0.0 if c else f for f, c in zip(self.floor.floors, self.ceiling.capped)]
+            floors = self.ceiling.uncapped(self.floor.floors)
             published = self.road_memory.follow(capped, sample.vx, floors)
         if refreshed or published != self._mu_hat:
             self._mu_hat = list(published)

@@ -107,6 +107,13 @@ class FrictionCeiling:
             return mu
         return self._lowered(mu)
 
+    def uncapped(self, floors: list[float]) -> list[float]:
+        """``floors`` [1] of the four wheels without those of the wheels held at the ceiling (0 there):
+        a wheel on ice now hands no floor to the road memory. As is while no wheel is capped."""
+        if True not in self.capped:
+            return floors
+        return [0.0 if capped else floor for floor, capped in zip(floors, self.capped, strict=True)]
+
     def _lowered(self, mu: list[float]) -> list[float]:
         """``mu`` lowered to the ceiling on the wheels with evidence in any block (``capped``)."""
         published = list(mu)
