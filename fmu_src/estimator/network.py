@@ -18,6 +18,7 @@ wheel (fl, fr, rl, rr). :func:`save_weights` writes such a file byte-reproducibl
 from __future__ import annotations
 
 import io
+import struct
 import zipfile
 from pathlib import Path
 
@@ -168,21 +169,30 @@ class _OneSample:
         self.buffers = [np.zeros(4 * _BLOCK + 1) for _ in range(4)]
         for buffer in self.buffers:
             buffer[-1] = 1.0
-        self.features_view = self.buffers[0][:-1].reshape(4, _BLOCK)[:, :n]
+        # The features enter their blocks by one struct pack of Python floats straight into the
+        # buffer's bytes (the padding written as the zeros it holds): a third of the instructions of
+        # numpy's assignment from nested lists.
+        pad = f"{(_BLOCK - n) * self.buffers[0].itemsize}x"
+        self._pack_features = struct.Struct(pad.join([f"{n}d"] * 4)).pack_into
+        self._input_bytes = memoryview(self.buffers[0]).cast("B")
         self.hidden_views = [buffer[:-1] for buffer in self.buffers[1:]]
         self.output = np.zeros(4)
+        # ... and the estimates leave it by one struct unpack (not a numpy call: tolist's twin)
+        self._unpack_output = struct.Struct("4d").unpack_from
+        self._output_bytes = memoryview(self.output).cast("B")
 
     def __call__(self, features) -> list[float]:
         n = self.n
         if len(features[0]) != n:
             features = [row[:n] for row in features]
-        self.features_view[...] = features
+        first, second, third, fourth = features
+        self._pack_features(self._input_bytes, 0, *first, *second, *third, *fourth)
         buffers, matrices = self.buffers, self.matrices
         for layer, hidden in enumerate(self.hidden_views):
             matrices[layer].dot(buffers[layer], hidden)
             np.tanh(hidden, out=hidden)
         matrices[3].dot(buffers[3], self.output)
-        return self.output.tolist()
+        return list(self._unpack_output(self._output_bytes))
 
 
 def save_weights(path: str | Path, arrays: dict[str, np.ndarray]) -> bytes:
