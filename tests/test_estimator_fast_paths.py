@@ -3,7 +3,8 @@
 - a communication step between sample-grid points (``between_grid_points``) leaves the estimator as
   the full ``advance`` leaves it, at any step pattern;
 - a plausible sample judged in one pass (``InputGuard._accept``) is the sample the per-signal checks
-  give, with the same guard state after it;
+  give, with the same guard state after it, also with wheels at zero speed (standstill, locked
+  under the brake, stuck);
 - eq. 5 for one sample (``Network.one``) agrees with the batched network within a few ulp, and equal
   inputs of an axle's wheels give equal estimates;
 - ``road_class_of`` is ``road_class`` for one value, ``road_classes`` it for four wheels, and the
@@ -27,7 +28,7 @@ from roadmu.estimator.domain import MASS_INDEX, Domain
 from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams, FrictionEstimator
 from roadmu.estimator.features import INPUT_SET_FEATURES
 from roadmu.estimator.friction_floor import BLOCKS, BRAKE_NORM, MU_USED, SLIP, FrictionFloor
-from roadmu.estimator.inputs import InputGuard
+from roadmu.estimator.inputs import STUCK_WHEEL, InputGuard
 from roadmu.estimator.network import Network, weights_path
 from roadmu.estimator.per_wheel import valid_flags
 from roadmu.estimator.road_class import BOUNDARIES, UNKNOWN, road_class, road_class_of, road_classes
@@ -107,6 +108,36 @@ def test_a_plausible_sample_is_accepted_as_the_per_signal_checks_accept_it():
         assert fast.check(t, vx, omega, pressure, mass) == slow.check(t, vx, omega, pressure, mass)
         assert json.dumps(fast.get_state()) == json.dumps(slow.get_state())  # NaN-safe comparison
     assert taken > 2500
+
+
+def _wheels_at_zero_samples(rng: np.random.Generator, count: int, hold: int = 30):
+    """Samples with wheels at zero speed: standstill, creeping, locked under the brake and stuck
+    unbraked at speed (held ``hold`` samples at 10 ms, longer than the stuck time), now and then
+    with a value out of range."""
+    for k in range(count):
+        if k % hold == 0:
+            vx = float(rng.choice([0.0, 0.3, 2.9, 3.0, 3.1, 12.0, 30.0]))
+            at_zero = rng.random(4) < 0.5
+            pressure = rng.choice([0.0, 1.9, 2.0, 40.0], 4).tolist()
+        omega = [0.0 if zero else vx / 0.334 + float(rng.normal(0.0, 0.2)) for zero in at_zero]
+        if k % 97 == 0:
+            omega[k % 4] = -5.0  # out of range: the per-signal checks
+        yield vx, omega, list(pressure), 1500.0
+
+
+def test_wheels_at_zero_speed_are_judged_as_the_per_signal_checks_judge_them():
+    rng = np.random.default_rng(29)
+    fast, slow = InputGuard(), InputGuard()
+    slow._plausible = lambda *args: False
+    at_rest, stuck = 0, 0
+    for k, (vx, omega, pressure, mass) in enumerate(_wheels_at_zero_samples(rng, 6000)):
+        at_rest += fast._plausible(vx, omega, pressure, mass) and min(map(abs, omega)) <= 1e-3
+        t = 0.01 * k
+        sample = fast.check(t, vx, omega, pressure, mass)
+        assert sample == slow.check(t, vx, omega, pressure, mass), f"sample {k}"
+        assert json.dumps(fast.get_state()) == json.dumps(slow.get_state()), f"state after sample {k}"
+        stuck += bool(sample.fault_code & STUCK_WHEEL)
+    assert at_rest > 1000 and stuck > 100  # both paths were taken, and stuck wheels were flagged
 
 
 @pytest.mark.parametrize(

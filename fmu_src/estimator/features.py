@@ -58,6 +58,7 @@ a whole recorded run: the training pipeline must use it, never re-implement the 
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,6 +80,12 @@ WINDOW_FRACTION = 0.99  # eq. 1-4: features only below 0.99 V0
 # angular acceleration per wheel.
 _DVX, _SLIP, _P, _DP, _DOMEGA = 0, slice(1, 5), slice(5, 9), slice(9, 13), slice(13, 17)
 BUFFER_COLUMNS = 17
+# One buffer row as bytes: a row enters the buffer by one struct call on its memory instead of
+# numpy's conversion from a list (numpy calls are the dearest part of a grid sample in a loop of
+# FMUs, whose other calls leave the caches cold).
+_ROW = struct.Struct(f"{BUFFER_COLUMNS}d")
+_pack_row = _ROW.pack_into
+_NO_PHYSICS = ((0.0,) * len(PHYSICS_FEATURE_NAMES),) * 4  # the paper's sets: columns 6-9 stay 0
 # Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 _GRID_TOLERANCE = 1e-6  # fraction of a sample period: absorbs rounding of the caller's time
 # How far ``quiet_start`` stays before the next grid point: this fraction of a sample period (wider
@@ -147,8 +154,7 @@ class FeatureExtractor:
         "sample_index",
         "prev_t",
         "prev_vx",
-        "prev_p",
-        "prev_omega",
+        "prev_wheels",
         "prev_ok",
         "buffer",
         "head",
@@ -174,13 +180,14 @@ class FeatureExtractor:
         self.sample_index = -1  # grid index of the last pushed sample
         self.prev_t = math.nan
         self.prev_vx = 0.0
-        self.prev_p = [0.0] * 4
-        self.prev_omega = [0.0] * 4
+        self.prev_wheels = [0.0] * 8  # the last sample's pressures [bar], then wheel speeds [rad/s]
         self.prev_ok = [False] * 4
         self.buffer = np.zeros((n, BUFFER_COLUMNS))
-        self._dvx_column = [0.0] * n  # the buffer's dVx column as plain floats (_adapt_radius sums it)
+        self._bind_buffer()
         self.head = 0
         self.clean = [0] * 4
+        self._full = [n] * 4  # clean when every wheel's buffer is usable
+        self._zero_gradients = [0.0] * 8  # the gradient entries of the first push
         self.braking = False
         self.v0 = 0.0
         self.release_since = math.nan
@@ -212,8 +219,14 @@ class FeatureExtractor:
 
     def set_state(self, data: dict) -> None:
         restore(self, self.STATE_FIELDS, data)
-        self._dvx_column = self.buffer[:, _DVX].tolist()
+        self._bind_buffer()
         self._next_quiet()
+
+    def _bind_buffer(self) -> None:
+        """Derive from ``buffer`` what :meth:`_push` writes besides it: its dVx column as plain
+        floats (:meth:`_adapt_radius` sums them) and its bytes, into which a row is packed."""
+        self._dvx_column = self.buffer[:, _DVX].tolist()
+        self._buffer_bytes = memoryview(self.buffer).cast("B")
 
     def _next_quiet(self) -> None:
         """Set ``quiet_start`` and ``quiet_end`` [s]: a communication step [t, t + h) with
@@ -268,7 +281,8 @@ class FeatureExtractor:
         """Feed one sanitised sample at time ``t`` [s]; return True if it entered the buffers.
 
         vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg]; ``wheel_ok[4]`` marks the wheels
-        whose sample is usable (see :class:`~.inputs.InputGuard`).
+        whose sample is usable (see :class:`~.inputs.InputGuard`). The three are plain lists of
+        Python floats and bools, as the guard's :class:`~.inputs.CheckedSample` holds them.
         """
         params = self.params
         if self.any_updated:
@@ -283,11 +297,11 @@ class FeatureExtractor:
         self._next_quiet()
         slip = self._push(t, vx, omega, pressure, wheel_ok)
         self._track_braking(t, vx, pressure)
-        if self.physics_features:
+        if self.physics_features and not self.braking:  # a braking wheel does not roll free
             self._adapt_radius(vx, slip)
         if self.braking and self._window_low < vx < WINDOW_FRACTION * self.v0:
             n = params.buffer_length
-            ready = [count >= n for count in self.clean]
+            ready = [True] * 4 if self.clean == self._full else [count >= n for count in self.clean]
             if True in ready:
                 self._refresh(ready, mass)
         return True
@@ -309,66 +323,68 @@ class FeatureExtractor:
     def _refresh(self, ready: list[bool], mass: float) -> None:
         """New features from the buffer means for the ``ready`` wheels; the others keep theirs.
 
-        Plain Python on the 4 x 9 values and one array at the end: numpy's masked assignments cost
-        more than the arithmetic here. The physics features are computed only if wanted.
+        Plain Python on the 4 x 9 values: numpy's masked assignments cost more than the arithmetic
+        here. The physics features are computed only if wanted.
         """
-        # ndarray.mean is this sum divided by the count, without its Python-level wrapper; the
-        # division in Python is the same IEEE division, one numpy call less.
+        # ndarray.mean is this sum (row by row, in row order) divided by the count, without its
+        # Python-level wrapper; the division in Python is the same IEEE division, a numpy call less.
         n = self.params.buffer_length
         means = [total / n for total in np.add.reduce(self.buffer, axis=0).tolist()]
         dvx, slip, pressure, dp = means[_DVX], means[_SLIP], means[_P], means[_DP]
-        physics = None
         if self.physics_features:
             adapted = [s - offset for s, offset in zip(slip, self.slip_offset)]
-            physics = wheel_friction_features(self.params, mass, dvx, pressure, means[_DOMEGA], adapted)
-        v0, rows = self.v0, self._features
-        self._features = [
-            [v0, dvx, slip[i], mass, pressure[i], dp[i], *(physics[i] if physics else row[6:])]
-            if ready[i]
-            else row
-            for i, row in enumerate(rows)
-        ]
+            extras = wheel_friction_features(self.params, mass, dvx, pressure, means[_DOMEGA], adapted)
+        else:
+            extras = _NO_PHYSICS
+        v0 = self.v0
+        fresh = [[v0, dvx, s, mass, p, d, *extra] for s, p, d, extra in zip(slip, pressure, dp, extras)]
+        if False in ready:  # the others keep their rows
+            fresh = [new if now else row for new, row, now in zip(fresh, self._features, ready)]
+        self._features = fresh
         self._updated = ready
         self.any_updated = True
-        self._published = [done or now for done, now in zip(self._published, ready)]
+        if False in self._published:
+            self._published = [done or now for done, now in zip(self._published, ready)]
 
-    def _push(self, t: float, vx: float, omega, pressure, wheel_ok) -> list[float]:
-        """Buffer one sample; return its slip ratio per wheel [1]."""
+    def _push(
+        self, t: float, vx: float, omega: list[float], pressure: list[float], wheel_ok: list[bool]
+    ) -> list[float]:
+        """Buffer one sample; return its slip ratio per wheel [1].
+
+        ``omega`` and ``pressure`` are lists of floats, ``wheel_ok`` of bools (as the input guard
+        gives them); ``wheel_ok`` is kept as the previous sample's, not copied.
+        """
         # Plain Python on 13 numbers is faster than numpy calls on 4-element arrays, and conditional
-        # expressions than min/max calls (the clip below is min(1, max(-1, slip)) exactly).
-        params = self.params
+        # expressions than min/max calls: the clip below is min(1, max(-1, s)) exactly, NaN to -1.
+        radius = self.params.wheel_radius
+        scale = 1.0 / max(abs(vx), self.params.slip_speed_floor)
+        slip = [(s if s < 1.0 else 1.0) if (s := (vx - w * radius) * scale) > -1.0 else -1.0 for w in omega]
+        wheels = pressure + omega  # the per-wheel signals with a gradient column, in buffer order
         dt = t - self.prev_t
-        has_prev = dt > 0  # False on the first push (prev_t is NaN)
-        radius = params.wheel_radius
-        scale = 1.0 / max(abs(vx), params.slip_speed_floor)
-        slip = []
-        for w in omega:
-            s = (vx - w * radius) * scale
-            s = s if s > -1.0 else -1.0
-            slip.append(s if s < 1.0 else 1.0)
-        pressure = list(map(float, pressure))
-        omega = list(map(float, omega))
-        if has_prev:
+        if dt > 0:  # False on the first push (prev_t is NaN)
             dvx = (vx - self.prev_vx) / dt
-            dp = [(p - q) / dt for p, q in zip(pressure, self.prev_p)]
-            domega = [(w - q) / dt for w, q in zip(omega, self.prev_omega)]
+            gradients = [(now - before) / dt for now, before in zip(wheels, self.prev_wheels)]
         else:
-            dvx, dp, domega = 0.0, [0.0] * 4, [0.0] * 4
-        self.buffer[self.head] = [dvx, *slip, *pressure, *dp, *domega]
-        self._dvx_column[self.head] = dvx
-        n = params.buffer_length
-        self.head = (self.head + 1) % n
-        # An entry is usable if this sample and (for the gradients) the previous one are.
-        ok = list(map(bool, wheel_ok))
-        if has_prev:
+            dvx, gradients = 0.0, self._zero_gradients
+        head = self.head
+        _pack_row(self._buffer_bytes, head * _ROW.size, dvx, *slip, *pressure, *gradients)
+        self._dvx_column[head] = dvx
+        self.head = (head + 1) % len(self._dvx_column)
+        self._count_clean(dt > 0, wheel_ok)
+        self.prev_t, self.prev_vx, self.prev_wheels, self.prev_ok = t, vx, wheels, wheel_ok
+        return slip
+
+    def _count_clean(self, has_prev: bool, ok: list[bool]) -> None:
+        """Advance ``clean``: an entry is usable if this sample and (for the gradients) the previous
+        one are; counts stop at the buffer length."""
+        n = self.params.buffer_length
+        if not has_prev:
+            self.clean = [0] * 4
+        elif self.clean != self._full or False in ok or False in self.prev_ok:  # else all stay full
             self.clean = [
                 (count + 1 if count < n else n) if now and before else 0
                 for count, now, before in zip(self.clean, ok, self.prev_ok)
             ]
-        else:
-            self.clean = [0] * 4
-        self.prev_t, self.prev_vx, self.prev_p, self.prev_omega, self.prev_ok = t, vx, pressure, omega, ok
-        return slip
 
     def _track_braking(self, t: float, vx: float, pressure) -> None:
         params = self.params

@@ -99,7 +99,9 @@ class FrictionCeiling:
             for wheel in range(4):
                 if updated[wheel]:
                     self._take(wheel)
-        else:  # the common case: no wheel slips far, every refreshed wheel's run ends
+        elif False not in updated:  # the common case: no wheel slips far, every run ends
+            self.runs = [0] * 4
+        else:  # no wheel slips far: the run of every refreshed wheel ends
             runs = self.runs
             self.runs = [0 if updated[w] else runs[w] for w in range(4)]
         if True not in self.evidence:  # no evidence on any wheel: nothing to lower

@@ -50,6 +50,7 @@ FAULT_NAMES = {
     STUCK_WHEEL: "wheel speed stuck at zero",
     ABSURD_SPEED: "absurd speed",
 }
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 WHEELS = ("fl", "fr", "rl", "rr")
 MAX_QUEUED_MESSAGES = 100  # messages an estimator keeps between two pops (the FMU logs them per step)
 
@@ -97,7 +98,7 @@ class InputLimits:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
 
 
-@dataclass
+@dataclass(slots=True)
 class CheckedSample:
     """One sanitised input sample and what was wrong with the raw one."""
 
@@ -148,10 +149,10 @@ class InputGuard:
         return self._check_each(t, vx, omega, pressure, mass)
 
     def _plausible(self, vx: float, omega: list[float], pressure: list[float], mass: float) -> bool:
-        """True if every signal passes its check and no wheel speed is at zero (so no wheel is, or
-        becomes, stuck): the common case, judged in one pass without the per-signal calls. The same
-        comparisons as :func:`_range_fault` (a NaN fails them); an infinity fails them too because
-        the maxima are finite (checked by the caller)."""
+        """True if :meth:`_check_each` would accept every value with no fault and leave no wheel
+        stuck or suspected of it: the common case, judged in one pass without the per-signal calls.
+        The same comparisons as :func:`_range_fault` (a NaN fails them); an infinity fails them too
+        because the maxima are finite (checked by the caller)."""
         low, high = self._speed_bounds
         lim = self.limits
         if not (low <= vx <= high and 0.0 < mass <= lim.mass_max):
@@ -159,7 +160,25 @@ class InputGuard:
         radius, zero = lim.wheel_radius, lim.stuck_omega
         for w in omega:
             if not (low <= w * radius <= high and abs(w) > zero):
+                return self._at_rest_plausible(vx, omega, pressure)
+        return self._pressures_plausible(pressure)
+
+    def _at_rest_plausible(self, vx: float, omega: list[float], pressure: list[float]) -> bool:
+        """:meth:`_plausible` once a wheel speed is out of range or at zero: the speeds in range, and
+        each wheel at zero speed neither stuck nor becoming suspect of it (the car slower than
+        ``stuck_speed`` or the wheel braked), as at a standstill."""
+        lim = self.limits
+        low, high = self._speed_bounds
+        radius, zero = lim.wheel_radius, lim.stuck_omega
+        slow = vx <= lim.stuck_speed
+        for w, p, stuck in zip(omega, pressure, self.stuck):
+            if not low <= w * radius <= high:
                 return False
+            if not abs(w) > zero and (stuck or not (slow or p >= lim.brake_pressure_threshold)):
+                return False
+        return self._pressures_plausible(pressure)
+
+    def _pressures_plausible(self, pressure: list[float]) -> bool:
         low, high = self._pressure_bounds
         for p in pressure:
             if not low <= p <= high:
@@ -168,17 +187,20 @@ class InputGuard:
 
     def _accept(self, vx: float, omega: list[float], pressure: list[float], mass: float) -> CheckedSample:
         """The sample :meth:`_check_each` gives for a :meth:`_plausible` one: every value accepted, no
-        wheel at zero speed (so none stuck or suspected of it), no fault."""
-        self.last_vx, self.last_mass = vx, mass
-        self.last_omega, self.last_pressure = list(omega), list(pressure)
+        wheel stuck or suspected of it, no fault."""
+        omega, pressure = list(omega), list(pressure)
+        # The sample and the last accepted values share these lists: nothing modifies either in place
+        # (_check_each gives the last values new lists first).
+        self.last_vx, self.last_mass, self.last_omega, self.last_pressure = vx, mass, omega, pressure
         self.suspect_since = [math.nan] * 4
         self.stuck = [False] * 4
-        return CheckedSample(vx, list(omega), list(pressure), mass, [True] * 4, 0, [])
+        return CheckedSample(vx, omega, pressure, mass, [True] * 4, 0, [])
 
     def _check_each(
         self, t: float, vx: float, omega: list[float], pressure: list[float], mass: float
     ) -> CheckedSample:
         """:meth:`check` signal by signal, with the faults' bits and wording."""
+        self.last_omega, self.last_pressure = list(self.last_omega), list(self.last_pressure)
         problems: list[str] = []
         vx, code = self._vehicle_speed(vx, problems)
         mass, mass_code = self._mass(mass, problems)

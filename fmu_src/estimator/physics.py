@@ -30,6 +30,7 @@ same operations in the same order.
 
 from __future__ import annotations
 
+# Per-wheel zips run over four-wheel lists without strict= (pyproject.toml's per-file-ignores says why).
 GRAVITY = 9.80665  # m/s2
 FZ_FLOOR_SHARE = 0.05  # floor of a wheel load, share of m g / 4
 SLOPE_SLIP_FLOOR = 0.02  # 1, slip below which the secant slope uses this slip
@@ -37,12 +38,6 @@ MU_USED_MAX = 3.0  # 1, clip of mu_used and brake_norm
 SLOPE_MAX = 50.0  # 1, clip of slip_slope
 PHYSICS_FEATURE_NAMES = ("mu_used", "brake_norm", "slip_slope", "slip_adapted")
 PHYSICS_FEATURE_UNITS = ("1", "1", "1", "1")
-
-
-def _clip(value: float, limit: float) -> float:
-    """min(limit, max(-limit, value)) as conditional expressions (cheaper than two builtin calls)."""
-    value = value if value > -limit else -limit
-    return value if value < limit else limit
 
 
 def wheel_friction_features(
@@ -54,18 +49,27 @@ def wheel_friction_features(
     pressure [bar], domega [rad/s2] are buffer means, ``slip`` [1] the adapted mean slips.
     """
     length, a, h = params.wheelbase, params.cg_to_front, params.cg_height
+    radius, inertia = params.wheel_radius, params.wheel_inertia
     floor = FZ_FLOOR_SHARE * mass * GRAVITY / 4.0
     load_front = max(floor, mass * (GRAVITY * (length - a) - ax * h) / (2.0 * length))
     load_rear = max(floor, mass * (GRAVITY * a + ax * h) / (2.0 * length))
+    gain_front, gain_rear = params.brake_gain_front, params.brake_gain_rear
+    axles = (
+        (gain_front, load_front),
+        (gain_front, load_front),
+        (gain_rear, load_rear),
+        (gain_rear, load_rear),
+    )
     result = []
-    for i in range(4):
-        front = i < 2
-        gain = params.brake_gain_front if front else params.brake_gain_rear
-        load = load_front if front else load_rear
-        brake_force = gain * pressure[i] / params.wheel_radius
-        road_force = (gain * pressure[i] + params.wheel_inertia * domega[i]) / params.wheel_radius
-        mu_used = _clip(road_force / load, MU_USED_MAX)
-        brake_norm = _clip(brake_force / load, MU_USED_MAX)
-        slope = _clip(mu_used / max(slip[i], SLOPE_SLIP_FLOOR), SLOPE_MAX)
-        result.append((mu_used, brake_norm, slope, slip[i]))
+    # Each clip is min(limit, max(-limit, x)) as conditional expressions (NaN to -limit): cheaper
+    # than twelve function calls per refresh.
+    for (gain, load), p, dw, s in zip(axles, pressure, domega, slip):
+        torque = gain * p  # N.m, the brake's
+        used = (torque + inertia * dw) / radius / load  # road force / load
+        used = (used if used < MU_USED_MAX else MU_USED_MAX) if used > -MU_USED_MAX else -MU_USED_MAX
+        demand = torque / radius / load
+        demand = (demand if demand < MU_USED_MAX else MU_USED_MAX) if demand > -MU_USED_MAX else -MU_USED_MAX
+        slope = used / (SLOPE_SLIP_FLOOR if SLOPE_SLIP_FLOOR > s else s)  # max(s, floor), NaN kept
+        slope = (slope if slope < SLOPE_MAX else SLOPE_MAX) if slope > -SLOPE_MAX else -SLOPE_MAX
+        result.append((used, demand, slope, s))
     return result
