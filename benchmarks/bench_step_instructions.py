@@ -13,7 +13,10 @@ measurement runs in a fresh interpreter under ``valgrind --tool=callgrind``, onc
   C step loop (roadmu.cosim_stepper), and the vehicle alone and with the native estimator in the
   Python loop.
 
-    python benchmarks/bench_step_instructions.py [--steps N] [--closed-loop] [--fmu-dir build/fmus]
+    python benchmarks/bench_step_instructions.py [--steps N] [--start S] [--closed-loop] [--fmu-dir build/fmus]
+
+``--start S`` begins the loop's trace at catalogue-trace step S (its counts are then those of steps
+S + N to S + 2N; braking starts some seconds into the catalogue).
 
 Each callgrind run takes about a minute (valgrind runs Python some 50x slower), so the default
 (N = 2000, loop only) takes about 10 minutes, ``--closed-loop`` adds ten runs. Instructions are not
@@ -103,9 +106,11 @@ def per_step(driver: str, arguments: list[str], steps: int, work: Path) -> float
     return (twice - once) / steps
 
 
-def loop_rows(fmu_dir: Path, steps: int, work: Path) -> dict[str, float]:
+def loop_rows(fmu_dir: Path, steps: int, work: Path, start: int = 0) -> dict[str, float]:
     trace = work / "trace.npy"
-    np.save(trace, catalogue_trace(fmu_dir / "VehicleDynamics.fmu", 1e-3, max_steps=2 * steps))
+    np.save(
+        trace, catalogue_trace(fmu_dir / "VehicleDynamics.fmu", 1e-3, max_steps=start + 2 * steps)[start:]
+    )
     counts = {}
     for name, fmu in loop_fmus(fmu_dir).items():
         path, parameters = (fmu, {}) if isinstance(fmu, Path) else fmu
@@ -130,14 +135,17 @@ def main() -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--steps", type=int, default=2000, help="N (default: %(default)s)")
+    parser.add_argument(
+        "--start", type=int, default=0, help="first trace step of the loop (default: %(default)s)"
+    )
     parser.add_argument("--closed-loop", action="store_true", help="also count the closed co-simulations")
     parser.add_argument("--fmu-dir", type=Path, default=REPO / "build" / "fmus")
     args = parser.parse_args()
-    if args.steps < 1:
-        parser.error("--steps must be >= 1")
+    if args.steps < 1 or args.start < 0:
+        parser.error("--steps must be >= 1 and --start >= 0")
     print("instructions per step (callgrind)")
     with tempfile.TemporaryDirectory(prefix="roadmu-instructions-") as tmp:
-        loop = loop_rows(args.fmu_dir, args.steps, Path(tmp))
+        loop = loop_rows(args.fmu_dir, args.steps, Path(tmp), args.start)
         closed = closed_rows(args.fmu_dir, args.steps, Path(tmp)) if args.closed_loop else {}
     print("ratios")
     others = tuple((name, "EmptyPython") for name in loop if name.startswith("FrictionEstimator, input set"))
