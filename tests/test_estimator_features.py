@@ -3,6 +3,8 @@ and compute_features as the same code the estimator runs."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from estimator_traces import RADIUS, braking, cycles
@@ -193,6 +195,26 @@ def test_extractor_state_restores_the_buffers():
         twin.update(t, vx, omega, pressure, mass, ok)
         np.testing.assert_array_equal(extractor.features, twin.features)
     assert extractor.updated.any() or extractor.published.any()
+
+
+def test_the_extractor_takes_numpy_inputs_and_a_reused_mask_as_it_takes_fresh_lists():
+    # The estimator's input guard hands the extractor fresh lists; a direct caller may pass arrays
+    # (whose + adds instead of joining), numpy booleans (which a state's JSON cannot hold), and one
+    # usable-mask list it changes between samples.
+    trace = cycles()
+    fresh, arrays, reused = FeatureExtractor(), FeatureExtractor(), FeatureExtractor()
+    mask = [True] * 4
+    for k in range(3000):
+        t, vx, omega, pressure, mass = trace.row(k)
+        mask[k % 4] = k % 97 != 0  # an unusable sample now and then
+        fresh.update(t, vx, omega, pressure, mass, list(mask))
+        arrays.update(t, vx, np.array(omega), np.array(pressure), mass, list(np.array(mask)))
+        reused.update(t, vx, omega, pressure, mass, mask)
+        for other in (arrays, reused):
+            np.testing.assert_array_equal(other.features, fresh.features)
+            assert other.clean == fresh.clean
+    assert fresh.published.any()
+    assert json.dumps(arrays.get_state()) == json.dumps(reused.get_state()) == json.dumps(fresh.get_state())
 
 
 def test_invalid_parameters_are_rejected():

@@ -281,8 +281,7 @@ class FeatureExtractor:
         """Feed one sanitised sample at time ``t`` [s]; return True if it entered the buffers.
 
         vx [m/s], omega[4] [rad/s], pressure[4] [bar], mass [kg]; ``wheel_ok[4]`` marks the wheels
-        whose sample is usable (see :class:`~.inputs.InputGuard`). The three are plain lists of
-        Python floats and bools, as the guard's :class:`~.inputs.CheckedSample` holds them.
+        whose sample is usable (see :class:`~.inputs.InputGuard`).
         """
         params = self.params
         if self.any_updated:
@@ -351,15 +350,16 @@ class FeatureExtractor:
     ) -> list[float]:
         """Buffer one sample; return its slip ratio per wheel [1].
 
-        ``omega`` and ``pressure`` are lists of floats, ``wheel_ok`` of bools (as the input guard
-        gives them); ``wheel_ok`` is kept as the previous sample's, not copied.
+        ``omega``, ``pressure`` [4] and ``wheel_ok`` [4] may be any sequences (the input guard gives
+        lists); ``wheel_ok`` is kept as Python bools in a list of its own (the state's JSON holds no
+        numpy booleans, and a caller may reuse its list).
         """
         # Plain Python on 13 numbers is faster than numpy calls on 4-element arrays, and conditional
         # expressions than min/max calls: the clip below is min(1, max(-1, s)) exactly, NaN to -1.
         radius = self.params.wheel_radius
         scale = 1.0 / max(abs(vx), self.params.slip_speed_floor)
         slip = [(s if s < 1.0 else 1.0) if (s := (vx - w * radius) * scale) > -1.0 else -1.0 for w in omega]
-        wheels = pressure + omega  # the per-wheel signals with a gradient column, in buffer order
+        wheels = [*pressure, *omega]  # the per-wheel signals with a gradient column, in buffer order
         dt = t - self.prev_t
         if dt > 0:  # False on the first push (prev_t is NaN)
             dvx = (vx - self.prev_vx) / dt
@@ -370,8 +370,9 @@ class FeatureExtractor:
         _pack_row(self._buffer_bytes, head * _ROW.size, dvx, *slip, *pressure, *gradients)
         self._dvx_column[head] = dvx
         self.head = (head + 1) % len(self._dvx_column)
-        self._count_clean(dt > 0, wheel_ok)
-        self.prev_t, self.prev_vx, self.prev_wheels, self.prev_ok = t, vx, wheels, wheel_ok
+        ok = list(map(bool, wheel_ok))
+        self._count_clean(dt > 0, ok)
+        self.prev_t, self.prev_vx, self.prev_wheels, self.prev_ok = t, vx, wheels, ok
         return slip
 
     def _count_clean(self, has_prev: bool, ok: list[bool]) -> None:
