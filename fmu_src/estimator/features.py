@@ -296,7 +296,7 @@ class FeatureExtractor:
         self._next_quiet()
         slip = self._push(t, vx, omega, pressure, wheel_ok)
         self._track_braking(t, vx, pressure)
-        if self.physics_features and not self.braking:  # a braking wheel does not roll free
+        if self.physics_features:
             self._adapt_radius(vx, slip)
         if self.braking and self._window_low < vx < WINDOW_FRACTION * self.v0:
             n = params.buffer_length
@@ -369,7 +369,7 @@ class FeatureExtractor:
         head = self.head
         _pack_row(self._buffer_bytes, head * _ROW.size, dvx, *slip, *pressure, *gradients)
         self._dvx_column[head] = dvx
-        self.head = (head + 1) % len(self._dvx_column)
+        self.head = (head + 1) % self.params.buffer_length
         ok = list(map(bool, wheel_ok))
         self._count_clean(dt > 0, ok)
         self.prev_t, self.prev_vx, self.prev_wheels, self.prev_ok = t, vx, wheels, ok

@@ -177,9 +177,6 @@ class _OneSample:
         self._input_bytes = memoryview(self.buffers[0]).cast("B")
         self.hidden_views = [buffer[:-1] for buffer in self.buffers[1:]]
         self.output = np.zeros(4)
-        # ... and the estimates leave it by one struct unpack (not a numpy call: tolist's twin)
-        self._unpack_output = struct.Struct("4d").unpack_from
-        self._output_bytes = memoryview(self.output).cast("B")
 
     def __call__(self, features) -> list[float]:
         n = self.n
@@ -192,7 +189,7 @@ class _OneSample:
             matrices[layer].dot(buffers[layer], hidden)
             np.tanh(hidden, out=hidden)
         matrices[3].dot(buffers[3], self.output)
-        return list(self._unpack_output(self._output_bytes))
+        return self.output.tolist()
 
 
 def save_weights(path: str | Path, arrays: dict[str, np.ndarray]) -> bytes:

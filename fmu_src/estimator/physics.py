@@ -40,6 +40,12 @@ PHYSICS_FEATURE_NAMES = ("mu_used", "brake_norm", "slip_slope", "slip_adapted")
 PHYSICS_FEATURE_UNITS = ("1", "1", "1", "1")
 
 
+def _clip(value: float, limit: float) -> float:
+    """min(limit, max(-limit, value)) as conditional expressions (cheaper than two builtin calls)."""
+    value = value if value > -limit else -limit
+    return value if value < limit else limit
+
+
 def wheel_friction_features(
     params, mass: float, ax: float, pressure: list[float], domega: list[float], slip: list[float]
 ) -> list[tuple[float, float, float, float]]:
@@ -61,15 +67,10 @@ def wheel_friction_features(
         (gain_rear, load_rear),
     )
     result = []
-    # Each clip is min(limit, max(-limit, x)) as conditional expressions (NaN to -limit): cheaper
-    # than twelve function calls per refresh.
     for (gain, load), p, dw, s in zip(axles, pressure, domega, slip):
         torque = gain * p  # N.m, the brake's
-        used = (torque + inertia * dw) / radius / load  # road force / load
-        used = (used if used < MU_USED_MAX else MU_USED_MAX) if used > -MU_USED_MAX else -MU_USED_MAX
-        demand = torque / radius / load
-        demand = (demand if demand < MU_USED_MAX else MU_USED_MAX) if demand > -MU_USED_MAX else -MU_USED_MAX
-        slope = used / (SLOPE_SLIP_FLOOR if SLOPE_SLIP_FLOOR > s else s)  # max(s, floor), NaN kept
-        slope = (slope if slope < SLOPE_MAX else SLOPE_MAX) if slope > -SLOPE_MAX else -SLOPE_MAX
-        result.append((used, demand, slope, s))
+        mu_used = _clip((torque + inertia * dw) / radius / load, MU_USED_MAX)  # road force / load
+        brake_norm = _clip(torque / radius / load, MU_USED_MAX)
+        slope = _clip(mu_used / max(s, SLOPE_SLIP_FLOOR), SLOPE_MAX)
+        result.append((mu_used, brake_norm, slope, s))
     return result
