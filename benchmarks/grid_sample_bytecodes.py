@@ -23,7 +23,7 @@ import argparse
 import sys
 from collections import Counter
 from pathlib import Path
-from types import FrameType
+from types import CodeType, FrameType
 
 from roadmu.bench.trace import catalogue_trace
 from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
@@ -55,19 +55,8 @@ PARTS = (
 )
 
 
-def part_of(frame: FrameType | None) -> str:
-    """The part of ``PARTS`` that the innermost estimator function on ``frame``'s stack belongs to."""
-    while frame is not None:
-        part = _match(frame)
-        if part:
-            return part
-        frame = frame.f_back
-    return "outside the estimator"
-
-
-def _match(frame: FrameType) -> str | None:
-    """The part of ``frame``'s own function (None: none, or charged to its caller)."""
-    code = frame.f_code
+def own_part(code: CodeType) -> str | None:
+    """The part of the function ``code`` belongs to (None: none, or charged to its caller)."""
     module = Path(code.co_filename).stem
     for part_module, prefix, part in PARTS:
         if module == part_module and code.co_qualname.startswith(prefix):
@@ -77,22 +66,29 @@ def _match(frame: FrameType) -> str | None:
 
 def count_bytecodes(estimator: FrictionEstimator, trace: list[list[float]], start: int) -> Counter:
     """Bytecodes by part while the facade's two calls drive ``estimator`` over ``trace`` (rows of the
-    ten inputs, 1 ms apart, the first at step ``start``)."""
+    ten inputs, 1 ms apart, the first at step ``start``); "outside the estimator" for a function
+    that neither it nor any caller up the stack belongs to a part."""
     counts: Counter = Counter()
-    parts: dict[object, str] = {}  # code object and caller -> part (a frame's part never changes)
+    parts: dict[CodeType, str | None] = {}  # own_part by code object
+
+    def part_of(frame: FrameType | None) -> str:
+        while frame is not None:
+            code = frame.f_code
+            if code not in parts:
+                parts[code] = own_part(code)
+            if parts[code]:
+                return parts[code]
+            frame = frame.f_back
+        return "outside the estimator"
 
     def trace_opcodes(frame: FrameType, event: str, arg: object):
         frame.f_trace_opcodes = True
         frame.f_trace_lines = False
         if event == "opcode":
-            key = (frame.f_code, frame.f_back.f_code if frame.f_back else None)
-            part = parts.get(key)
-            if part is None:
-                part = parts[key] = part_of(frame)
-            counts[part] += 1
+            counts[part_of(frame)] += 1
         return trace_opcodes
 
-    sys.settrace(trace_opcodes)
+    sys.settrace(trace_opcodes)  # the loop below is this frame's, so not traced itself
     try:
         for k, u in enumerate(trace, start=start):
             t = k * STEP
@@ -121,7 +117,6 @@ def main() -> int:
     trace = rows[args.start :].tolist()
     estimator = FrictionEstimator(EstimatorParams(input_set=args.input_set))
     counts = count_bytecodes(estimator, trace, args.start)
-    counts.pop("outside the estimator", None)
     grid_samples = len(trace) * STEP / estimator.params.sample_time
     total = sum(counts.values())
     print(f"input set {args.input_set}: {total / grid_samples:.0f} bytecodes per grid sample")

@@ -51,16 +51,12 @@ def test_the_paper_sets_run_none_of_set_7s_parts(profile):
     assert counts["eq. 5 (numpy)"] > 0
 
 
-def test_a_helper_two_parts_share_is_charged_to_its_caller(profile, set_7_counts):
+def test_a_helper_two_parts_share_is_charged_to_its_caller(profile, set_7_counts, monkeypatch):
     # age_blocks (friction_floor.py) also ages the friction ceiling's evidence
     assert ("friction_floor", "age_blocks", None) in profile.PARTS
     counts = set_7_counts
-    without_helper = [entry for entry in profile.PARTS if entry[2] is not None]
-    profile.PARTS, original = tuple(without_helper), profile.PARTS
-    try:
-        charged_to_floor = counts_over_two_brakings(profile, 7)
-    finally:
-        profile.PARTS = original
+    monkeypatch.setattr(profile, "PARTS", tuple(entry for entry in profile.PARTS if entry[2] is not None))
+    charged_to_floor = counts_over_two_brakings(profile, 7)
     moved = charged_to_floor["friction floor (set 7)"] - counts["friction floor (set 7)"]
     assert moved > 0
     assert counts["friction ceiling (set 7)"] - charged_to_floor["friction ceiling (set 7)"] == moved
