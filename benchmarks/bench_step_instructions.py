@@ -8,9 +8,9 @@ measurement runs in a fresh interpreter under ``valgrind --tool=callgrind``, onc
 - fmpy loop: each FMU gets the five FMI calls per step of ``roadmu bench``'s loop
   (roadmu/bench/fmu_loop.py) over the benchmark trace, the FMUs of its table (roadmu.bench.report.loop_fmus:
   the Python FMU also at input set 6 or 7, whichever is not its default);
-- closed loop (``--closed-loop``): roadmu/cosim.py's CoSimulation of asphalt_80 at 1 ms (each run
+- closed loop (``--closed-loop``): roadmu/cosim/master.py's CoSimulation of asphalt_80 at 1 ms (each run
   made CLOSED_RUNS times in the process, so the difference is CLOSED_RUNS * N steps), the vehicle alone, with EmptyC and with FrictionEstimatorNative (N steps = N ms simulated), in the
-  C step loop (roadmu.cosim_stepper), and the vehicle alone and with the native estimator in the
+  C step loop (roadmu.cosim.c_stepper), and the vehicle alone and with the native estimator in the
   Python loop.
 
     python benchmarks/bench_step_instructions.py [--steps N] [--start S] [--closed-loop] [--fmu-dir build/fmus]
@@ -41,7 +41,7 @@ from roadmu.bench.trace import catalogue_trace
 
 REPO = Path(__file__).resolve().parents[1]
 PAIRS = (("FrictionEstimator", "EmptyPython"), ("FrictionEstimatorNative", "EmptyC"))
-# label -> (step loop, downstream FMUs); "C" is CoSimulation's default (roadmu.cosim_stepper)
+# label -> (step loop, downstream FMUs); "C" is CoSimulation's default (roadmu.cosim.c_stepper)
 CLOSED_LOOPS = {
     "VehicleDynamics alone": ("C", ()),
     "+ EmptyC": ("C", ("EmptyC",)),

@@ -6,7 +6,7 @@ Draws ``--runs`` runs of the shipped training grid (training/grid.toml, its flee
 their data-sheet calibration), simulates them once with VehicleDynamics.fmu, runs the in-process
 model-based estimator (fmu_src/estimator/model_based.py) over them with the shipped constants and
 with every ``NAME=VALUE`` override given, and prints the outliers and MAE per run kind as
-roadmu.scoring scores them (every braking-window sample, four wheels pooled). This is how the
+roadmu.evaluation.scoring scores them (every braking-window sample, four wheels pooled). This is how the
 constants in FrictionEstimatorModelBased/readme.md were compared.
 """
 
@@ -18,12 +18,12 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from roadmu.calibration import calibration_of
 from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator import model_based
 from roadmu.estimator.estimator import EstimatorParams
+from roadmu.evaluation.scoring import WHEELS, RunTrace, score_run
 from roadmu.paths import VEHICLE_FMU
-from roadmu.scoring import WHEELS, RunTrace, score_run
+from roadmu.scenarios.calibration import calibration_of
 from roadmu.training.grid import load_grid
 
 

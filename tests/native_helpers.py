@@ -16,7 +16,7 @@ TOLERANCE = 1e-6  # native and Python outputs agree within this at every step
 
 def vehicle_trace(vehicle_fmu: Path, scenario: str, decimation: int = 1) -> np.ndarray:
     """The vehicle FMU's estimator inputs over a catalogue scenario (1 ms steps, every n-th kept):
-    a structured array with ``time`` [s] and the INPUT_NAMES columns, as roadmu.replay reads them."""
+    a structured array with ``time`` [s] and the INPUT_NAMES columns, as roadmu.evaluation.replay reads them."""
     result = simulate_scenario(get_scenario(scenario), vehicle_fmu, decimation=decimation)
     trace = np.zeros(len(result), dtype=[("time", float)] + [(n, float) for n in INPUT_NAMES])
     for name in ("time", *INPUT_NAMES):

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from estimator_traces import braking
 
+from roadmu.evaluation.replay import run_fmu
 from roadmu.fmi.archive import write_fmu_archive
 from roadmu.paths import REPO_ROOT
-from roadmu.replay import run_fmu
 
 C_FMUS = ("VehicleDynamics", "EmptyC", "FrictionEstimatorNative", "DriverInputs")
 

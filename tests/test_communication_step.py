@@ -18,8 +18,8 @@ from conftest import run_fresh
 from native_helpers import TOLERANCE
 
 from roadmu.estimator.estimator import FrictionEstimator, long_step_warning
-from roadmu.replay import run_fmu
-from roadmu.step_dependence import (
+from roadmu.evaluation.replay import run_fmu
+from roadmu.evaluation.step_dependence import (
     BAND,
     CLOSED_LOOP_STEPS,
     INPUT_NAMES,
@@ -76,7 +76,7 @@ def test_steps_on_the_sample_grid_give_the_1_ms_run_exactly_with_noise(traces, n
     strict=True,
     reason="white sensor noise: a 7 ms step samples the 10 ms grid with inputs of other times, hence other "
     "noise samples; a 1 ms run with another noise seed departs by more (split_25, `python -m "
-    "roadmu.step_dependence`: 0.25 at 7 ms, 0.43 for the other seed)",
+    "roadmu.evaluation.step_dependence`: 0.25 at 7 ms, 0.43 for the other seed)",
 )
 def test_a_step_off_the_sample_grid_stays_within_the_band_with_noise(traces, noisy_reference):
     assert largest_departure(traces["noisy split_25"], PATTERNS["7 ms"], noisy_reference) <= BAND
@@ -134,7 +134,7 @@ def test_python_fmu_gives_the_native_estimates_at_a_mixed_step(fmu_dir, traces, 
     data = run_fresh(f"""
         import json
         import numpy as np
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         result, messages = run_fmu({str(fmu_dir / "FrictionEstimator.fmu")!r}, np.load({str(tmp_path / "trace.npy")!r}))
         print(json.dumps({{n: result[n].astype(float).tolist() for n in {OUTPUTS!r}}}))
     """)
@@ -150,7 +150,7 @@ def test_a_step_longer_than_sample_time_is_warned_about_once(fmu_dir, traces, tm
     data = run_fresh(f"""
         import json
         import numpy as np
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         found = {{}}
         for kind in ("long", "short"):
             _, messages = run_fmu({str(fmu_dir / f"{name}.fmu")!r}, np.load({str(tmp_path)!r} + f"/{{kind}}.npy"))

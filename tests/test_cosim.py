@@ -11,8 +11,8 @@ import fmpy
 import numpy as np
 import pytest
 
-from roadmu import cosim as cosim_module
 from roadmu.cosim import Component, CoSimulation, FmiError, read_csv, simulate_scenario, write_csv
+from roadmu.cosim import master as cosim_module
 from roadmu.fmi import fmi_logging
 from roadmu.fmi.c_fmu import build_c_fmu
 from roadmu.fmi.fmpy_raw import raw_functions

@@ -1,4 +1,4 @@
-"""The co-simulation's C step loop (roadmu.cosim_stepper): the Python loop's outputs bit for bit,
+"""The co-simulation's C step loop (roadmu.cosim.c_stepper): the Python loop's outputs bit for bit,
 its warnings and errors word for word, and the Python loop wherever the C one cannot run."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from conftest import run_fresh
 
-from roadmu import cosim_stepper
 from roadmu.cosim import Component, CoSimulation, FmiError
+from roadmu.cosim import c_stepper as cosim_stepper
 from roadmu.fmi.c_fmu import build_c_fmu
 from roadmu.scenarios import get_scenario
 

@@ -139,7 +139,7 @@ def test_fmu_logs_a_warning_and_keeps_outputs_finite(fmu_dir, tmp_path):
         f"""
         import json
         import numpy as np
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         trace = np.load({str(tmp_path / "trace.npy")!r})
         result, messages = run_fmu({str(fmu_dir / "FrictionEstimator.fmu")!r}, trace)
         reals = [n for n in result.dtype.names if result[n].dtype == float]

@@ -68,7 +68,7 @@ def _initialise_with(fmu_path: str, trace_path: str, cases: list[tuple[str, floa
         import json
         import numpy as np
         from roadmu.fmi import fmi_logging
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         trace = np.load({trace_path!r})
         report = {{}}
         for index, (name, value) in enumerate({cases!r}):

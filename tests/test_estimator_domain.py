@@ -13,10 +13,10 @@ from roadmu.estimator.domain import Domain
 from roadmu.estimator.estimator import INPUT_SETS, EstimatorParams, FrictionEstimator
 from roadmu.estimator.inputs import WHEELS
 from roadmu.estimator.network import WEIGHTS_DIR, save_weights, weights_path
+from roadmu.evaluation.replay import run_fmu
 from roadmu.fmi import fmi_logging
 from roadmu.fmi.native_estimator import build_native_estimator
 from roadmu.paths import REPO_ROOT
-from roadmu.replay import run_fmu
 
 # A fleet of 1700-2600 kg cars with wheel radii 0.30-0.36 m (the rest of the calibration unbounded).
 FEATURE_RANGE = {

@@ -110,7 +110,7 @@ def test_fmu_gives_the_in_process_estimator_results(fmu_dir, tmp_path):
             f"""
             import json
             import numpy as np
-            from roadmu.replay import run_fmu
+            from roadmu.evaluation.replay import run_fmu
             trace = np.load({str(tmp_path / "trace.npy")!r})
             result, _ = run_fmu({str(fmu_dir / "FrictionEstimator.fmu")!r}, trace, {{"input_set": {input_set}}})
             np.save({str(tmp_path / f"fmu_{input_set}.npy")!r}, result)

@@ -18,9 +18,9 @@ from roadmu.estimator.features import FEATURE_NAMES
 from roadmu.estimator.friction_ceiling import SLIP_ADAPTED, SLIP_SATURATED, FrictionCeiling
 from roadmu.estimator.friction_floor import BLOCKS, MU_USED, WINDOW
 from roadmu.estimator.inputs import WHEELS
+from roadmu.evaluation.scoring import RunTrace, score_run
 from roadmu.scenarios.foreign import estimator_calibration
 from roadmu.scenarios.suites import suite_scenario
-from roadmu.scoring import RunTrace, score_run
 
 SAMPLE_TIME = 0.01  # s
 BUFFER_LENGTH = 10

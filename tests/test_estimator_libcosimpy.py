@@ -17,7 +17,7 @@ def test_libcosimpy_and_fmpy_give_identical_outputs(fmu_dir, tmp_path):
         import numpy as np
         import fmpy
         from roadmu.fmi.libcosim_runner import run_libcosim
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
 
         fmu = Path({str(fmu_dir / "FrictionEstimator.fmu")!r})
         trace = np.load({str(tmp_path / "trace.npy")!r})

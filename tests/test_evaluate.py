@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from conftest import REPO_ROOT, run_evaluate
 
-from roadmu.batch import estimator_column
+from roadmu.cosim.batch import estimator_column
 from roadmu.estimator.estimator import INPUT_SETS
-from roadmu.evaluation import POOLS, evaluate_records
-from roadmu.paper_results import figure_of, load_paper_results
-from roadmu.report import ReportContext, correlation_rows, outlier_rows, render_report
+from roadmu.evaluation.catalogue import POOLS, evaluate_records
+from roadmu.evaluation.paper_results import figure_of, load_paper_results
+from roadmu.evaluation.scoring import WHEELS
+from roadmu.report.markdown import ReportContext, correlation_rows, outlier_rows, render_report
 from roadmu.scenarios import get_scenario, load_catalogue
-from roadmu.scoring import WHEELS
 
 SUBSET = ("asphalt_50", "split_25")  # one normal-braking and one extreme run, 10.5 s simulated
 
@@ -78,7 +78,7 @@ def test_the_paper_tables_are_transcribed_and_every_run_has_its_figure():
 
 
 def _record(name: str, estimate: float, rng: np.random.Generator) -> np.ndarray:
-    """A synthetic roadmu.batch record of catalogue run ``name``: braking from V0 to standstill."""
+    """A synthetic roadmu.cosim.batch record of catalogue run ``name``: braking from V0 to standstill."""
     scenario = get_scenario(name)
     time = np.arange(0.0, scenario.duration, 0.01)
     onset = scenario.brake_start

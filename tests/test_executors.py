@@ -1,4 +1,4 @@
-"""roadmu.executors' blob files: a worker's copy of an FMU it was sent as bytes. Every item of a map
+"""roadmu.cosim.executors' blob files: a worker's copy of an FMU it was sent as bytes. Every item of a map
 runs once and comes back by index; the copy lies in the user's roadmu cache folder under the SHA-256
 of its bytes, one file per machine however many workers (and maps) use it, so no worker leaves a
 folder behind when it is killed (as Ray's shutdown does)."""
@@ -8,7 +8,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from roadmu.executors import blob_file, map_unordered
+from roadmu.cosim.executors import blob_file, map_unordered
 
 DATA = b"not really an FMU"
 

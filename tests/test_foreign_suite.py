@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 from conftest import run_evaluate
 
-from roadmu.calibration import CALIBRATION_NAMES
 from roadmu.estimator.inputs import WHEELS
+from roadmu.evaluation.transfer import FAMILIES, baseline_score, deceleration_over_g
+from roadmu.scenarios.calibration import CALIBRATION_NAMES
 from roadmu.scenarios.foreign import FOREIGN_PATH, GRAVITY, estimator_calibration, foreign_suite
 from roadmu.training.fleet import load_fleet
 from roadmu.training.grid import load_grid
-from roadmu.transfer import FAMILIES, baseline_score, deceleration_over_g
 
 
 def test_dev_and_test_share_no_vehicle_and_each_drives_every_family():

@@ -98,7 +98,7 @@ import numpy as np
 from pathlib import Path
 from roadmu.cosim import Component, CoSimulation
 from roadmu.scenarios import get_scenario
-from roadmu.signal_map import load_signal_map
+from roadmu.data.signal_map import load_signal_map
 signal_map = load_signal_map({map!r}) if {map!r} else None
 vehicle = Component(Path({vehicle!r}), name="VehicleDynamics", signal_map=signal_map)
 estimator = Component(Path({estimator!r}))
@@ -136,7 +136,7 @@ def test_map_against_the_declared_units_is_refused(foreign, fmu_dir):
 import json
 from pathlib import Path
 from roadmu.cosim import Component, CoSimulation
-from roadmu.signal_map import SignalMapError, load_signal_map
+from roadmu.data.signal_map import SignalMapError, load_signal_map
 try:
     CoSimulation([Component(Path({str(foreign["fmu"])!r}), signal_map=load_signal_map({str(bad)!r}))])
     print(json.dumps("accepted"))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from roadmu.metrics import Score, correlation, in_band, surface_name, time_to_band
+from roadmu.evaluation.metrics import Score, correlation, in_band, surface_name, time_to_band
 
 
 @pytest.mark.parametrize(

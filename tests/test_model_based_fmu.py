@@ -53,7 +53,7 @@ def test_the_fmu_gives_the_in_process_estimator_and_the_roads_peak(fmu, tmp_path
         f"""
         import json
         import numpy as np
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         result, messages = run_fmu({str(fmu)!r}, np.load({str(tmp_path / "trace.npy")!r}))
         np.save({str(tmp_path / "fmu.npy")!r}, result)
         print(json.dumps(len(result)))
@@ -84,7 +84,7 @@ def test_bad_input_is_logged_and_flagged_and_an_impossible_calibration_named(fmu
         import fmpy
         from fmpy.fmi2 import FMU2Slave
         from roadmu.fmi import fmi_logging
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         result, messages = run_fmu({str(fmu)!r}, np.load({str(tmp_path / "trace.npy")!r}))
         flagged = result["input_fault"].astype(bool)
         path = {str(fmu)!r}
@@ -133,7 +133,7 @@ def test_libcosimpy_gives_fmpys_outputs_exactly(fmu, tmp_path):
         import numpy as np
         import fmpy
         from roadmu.fmi.libcosim_runner import run_libcosim
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         fmu = Path({str(fmu)!r})
         trace = np.load({str(tmp_path / "trace.npy")!r})
         step = 1e-3

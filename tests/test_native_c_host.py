@@ -77,7 +77,7 @@ def _python_fmu_result(fmu: Path, trace: np.ndarray, folder: Path) -> np.ndarray
         f"""
         import json
         import numpy as np
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         trace = np.load({str(folder / "trace.npy")!r})
         result, _ = run_fmu({str(fmu)!r}, trace)
         np.save({str(folder / "python.npy")!r}, result)

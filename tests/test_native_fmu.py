@@ -264,8 +264,8 @@ def test_an_invalid_parameter_fails_initialisation_naming_it(native, tmp_path, n
 
 
 def test_libcosimpy_gives_fmpys_outputs_exactly(native):
+    from roadmu.evaluation.replay import run_fmu
     from roadmu.fmi.libcosim_runner import run_libcosim
-    from roadmu.replay import run_fmu
 
     trace = braking(decel=7.0, slip=0.06, pressure_rate=500.0, pressure_max=90.0, duration=4.0).structured()
     md = fmpy.read_model_description(str(native))

@@ -16,9 +16,9 @@ from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 from roadmu.estimator.features import FEATURE_NAMES, INPUT_SET_FEATURES
 from roadmu.estimator.inputs import WHEELS
 from roadmu.estimator.network import WEIGHTS_DIR, Network, layer_shapes, save_weights, weights_path
+from roadmu.evaluation.replay import run_fmu
 from roadmu.fmi.native_estimator import build_native_estimator
 from roadmu.paths import REPO_ROOT
-from roadmu.replay import run_fmu
 from roadmu.training.config import TrainConfig
 
 NATIVE_SOURCE = REPO_ROOT / "fmu_src" / "FrictionEstimatorNative"
@@ -124,7 +124,7 @@ def test_a_trace_replayed_at_10_ms(fmu_dir, vehicle_fmu, tmp_path):
         f"""
         import json
         import numpy as np
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         trace = np.load({str(tmp_path / "trace.npy")!r})
         for index, parameters in enumerate({PARAMETER_SETS!r}):
             result, _ = run_fmu({str(fmu_dir / "FrictionEstimator.fmu")!r}, trace, parameters)

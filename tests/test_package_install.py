@@ -141,7 +141,7 @@ def test_wheel_is_pure_and_holds_the_fmu_sources(installed):
         "roadmu/scenarios/catalogue.toml",
         "roadmu/training/grid.toml",
         "roadmu/fmi/c_runtime/fmi2_cosim.c",
-        "roadmu/cosim_stepper.c",
+        "roadmu/cosim/c_stepper.c",
         "roadmu/examples/signal_map.toml",
     ):
         assert path in names, path

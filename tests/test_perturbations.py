@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from roadmu.cosim import Component, CoSimulation
+from roadmu.cosim.perturbations import Perturbation, PerturbationError
 from roadmu.estimator.inputs import WHEELS
 from roadmu.fmi.c_fmu import build_c_fmu
-from roadmu.perturbations import Perturbation, PerturbationError
 from roadmu.scenarios import get_scenario
 
 ECHOED = ("vx", "omega_fl", "omega_fr", "omega_rl", "omega_rr", "p_fl", "p_fr", "p_rl", "p_rr", "mass")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from roadmu.estimator.inputs import WHEELS
-from roadmu.plots import KMH_PER_MS, EstimateSet, estimates_from_result, plot_run, save_run_plot
+from roadmu.report.plots import KMH_PER_MS, EstimateSet, estimates_from_result, plot_run, save_run_plot
 
 RADIUS = 0.3  # m
 

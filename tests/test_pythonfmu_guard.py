@@ -66,7 +66,7 @@ def _replay(fmu: Path, trace: Path) -> dict:
     return run_fresh(f"""
         import json
         import numpy as np
-        from roadmu.replay import run_fmu
+        from roadmu.evaluation.replay import run_fmu
         result, messages = run_fmu({str(fmu)!r}, np.load({str(trace)!r}))
         print(json.dumps({{
             "outputs": {{n: result[n].tolist() for n in result.dtype.names}},

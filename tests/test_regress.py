@@ -12,8 +12,7 @@ import pytest
 from conftest import REPO_ROOT, run_roadmu
 
 from roadmu.estimator.network import save_weights
-from roadmu.fmi.python_fmu import build_python_fmu
-from roadmu.regression import (
+from roadmu.evaluation.regression import (
     REFERENCE_DIR,
     SETTINGS_NAME,
     Settings,
@@ -24,6 +23,7 @@ from roadmu.regression import (
     write_reference,
     write_settings,
 )
+from roadmu.fmi.python_fmu import build_python_fmu
 
 FMU_SRC = REPO_ROOT / "fmu_src"
 

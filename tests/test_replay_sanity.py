@@ -12,10 +12,10 @@ from conftest import REPO_ROOT
 from estimator_traces import braking
 from fmpy.util import write_csv
 
+from roadmu.data.recordings import RecordingError
+from roadmu.data.signal_map import SignalMapError, load_signal_map
 from roadmu.estimator.inputs import WHEELS
-from roadmu.recordings import RecordingError
-from roadmu.replay import read_trace
-from roadmu.signal_map import SignalMapError, load_signal_map
+from roadmu.evaluation.replay import read_trace
 
 
 @pytest.fixture

@@ -6,10 +6,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from roadmu import replay
 from roadmu.estimator.features import FeatureParams
-from roadmu.metrics import Score, correlation
-from roadmu.scoring import BRAKE_PRESSURE_MIN, WHEELS, RunTrace, find_brakings, pooled_correlation, score_run
+from roadmu.evaluation import replay
+from roadmu.evaluation.metrics import Score, correlation
+from roadmu.evaluation.scoring import (
+    BRAKE_PRESSURE_MIN,
+    WHEELS,
+    RunTrace,
+    find_brakings,
+    pooled_correlation,
+    score_run,
+)
 
 STEP = 0.01  # s
 

@@ -18,10 +18,10 @@ from fmpy.validation import validate_fmu
 
 from roadmu import cli
 from roadmu.cosim import simulate_scenario
+from roadmu.cosim.ssp import NAMESPACES, driver_parameters, write_ssp
 from roadmu.fmi import fmi_logging
 from roadmu.fmi.libcosim_runner import run_ssp
 from roadmu.scenarios.catalogue import SIGNALS, get_scenario
-from roadmu.ssp import NAMESPACES, driver_parameters, write_ssp
 
 SCENARIO = "split_25"  # 4 s of ABS braking on split friction: ramps, ABS cycling, four estimates
 # libcosim's communication points are integer nanoseconds turned into seconds (k*1e6/1e9, correctly

@@ -11,7 +11,7 @@ from test_simulate_cli import roadmu
 
 from roadmu.cosim import read_csv
 from roadmu.estimator.inputs import WHEELS
-from roadmu.summary import SLIP_MIN_SPEED, STOPPED_SPEED, format_summary, summarise
+from roadmu.evaluation.summary import SLIP_MIN_SPEED, STOPPED_SPEED, format_summary, summarise
 
 STEP = 1e-3  # s
 

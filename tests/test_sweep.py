@@ -8,10 +8,10 @@ import json
 import pytest
 from sweep_support import smoke_spec
 
-from roadmu.batch import RunSetup, run_scenarios
 from roadmu.cli import main
-from roadmu.evaluation import run_trace
-from roadmu.scoring import score_run
+from roadmu.cosim.batch import RunSetup, run_scenarios
+from roadmu.evaluation.catalogue import run_trace
+from roadmu.evaluation.scoring import score_run
 from roadmu.sweep import runner
 from roadmu.sweep.spec import SpecError, load_sweep
 
@@ -156,7 +156,7 @@ def test_cli_misuse_exits_2(spec, tmp_path, capsys):
 
 
 def test_foreign_and_grid_runs_join_the_catalogue_and_get_their_calibration(spec, tmp_path):
-    from roadmu.calibration import calibration_of
+    from roadmu.scenarios.calibration import calibration_of
     from roadmu.scenarios.foreign import foreign_suite
 
     suite = foreign_suite().select("dev")

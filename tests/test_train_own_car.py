@@ -18,7 +18,7 @@ from roadmu.estimator.calibration import CALIBRATION_NAMES, PAPER_CAR
 from roadmu.estimator.estimator import EstimatorParams, FrictionEstimator
 from roadmu.estimator.inputs import WHEELS
 from roadmu.estimator.network import WEIGHTS_DIR, save_weights, weights_path
-from roadmu.replay import run_fmu
+from roadmu.evaluation.replay import run_fmu
 from roadmu.training.fleet import read_vehicle_file
 from roadmu.training.grid import load_grid
 

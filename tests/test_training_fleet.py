@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from training_support import write_fleet_grid
 
-from roadmu.calibration import CALIBRATION_NAMES
 from roadmu.estimator.inputs import WHEELS
+from roadmu.scenarios.calibration import CALIBRATION_NAMES
 from roadmu.scenarios.catalogue import vehicle_default
 from roadmu.training.fleet import FLEET_PATH, GRAVITY, FleetError, load_fleet
 from roadmu.training.grid import GridError, load_grid

@@ -1,4 +1,4 @@
-"""The foreign suite's bar chart (roadmu/transfer_plot.py): one bar per run and plotted estimator whose
+"""The foreign suite's bar chart (roadmu/report/transfer_plot.py): one bar per run and plotted estimator whose
 length is that estimator's outlier share of the run, runs grouped by vehicle, and a PNG on disk."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import matplotlib.pyplot as plt
 import pytest
 
-from roadmu.transfer_plot import PLOTTED, plot_transfer, save_transfer_plot
+from roadmu.report.transfer_plot import PLOTTED, plot_transfer, save_transfer_plot
 
 RUNS = {"van_1500_ice_30": "van_1500", "city_850_ice_30": "city_850", "van_1500_snow_50": "van_1500"}
 

@@ -18,10 +18,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from roadmu.calibration import calibration_of
 from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator.features import FEATURE_NAMES, FeatureParams
 from roadmu.paths import VEHICLE_FMU
+from roadmu.scenarios.calibration import calibration_of
 from roadmu.scenarios.foreign import foreign_suite
 from roadmu.training.dataset import run_rows
 

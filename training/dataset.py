@@ -8,7 +8,7 @@ mass errors). Every sample at which a wheel's features are refreshed (braking, i
 eq. 1-4) is one training row.
 
 Runs are spread over local processes, or over Ray (``executor="ray"``: a local Ray or a cluster at
-``address``; see roadmu.executors), with a progress bar, and the result is cached on disk under a key
+``address``; see roadmu.cosim.executors), with a progress bar, and the result is cached on disk under a key
 that hashes the grid file, the vehicle FMU and the estimator's source: change any of them and the
 dataset is rebuilt. A cache entry is an ``.npz`` plus a manifest with its SHA-256; an entry whose
 hash does not match (a corrupted or partial write) is reported and rebuilt, never used.
@@ -29,12 +29,12 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from roadmu.calibration import CALIBRATION_NAMES, calibration_of
 from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator import features as feature_code
 from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
 from roadmu.estimator.inputs import WHEELS
 from roadmu.paths import DATASET_CACHE_DIR, VEHICLE_FMU
+from roadmu.scenarios.calibration import CALIBRATION_NAMES, calibration_of
 from roadmu.training.grid import GRID_PATH, Grid, load_grid
 
 log = logging.getLogger(__name__)
@@ -60,7 +60,7 @@ class Dataset:
     run [n] index into run_names; wheel [n] 0..3 (fl, fr, rl, rr); time_since_onset [n] s.
     run_names/run_kinds [runs]; validation [runs] True for held-out runs; run_vehicles [runs] the
     fleet vehicle each run drives; calibration [runs, len(calibration_names)] its data-sheet
-    calibration (roadmu.calibration: nominal values as the estimator is told them, never the hidden
+    calibration (roadmu.scenarios.calibration: nominal values as the estimator is told them, never the hidden
     radius or mass errors), in the units of VehicleDynamics' parameters of those names.
     """
 
@@ -133,8 +133,8 @@ _worker: dict = {}
 def _init_worker(
     grid_path: str, vehicle_fmu: str, step: float, around: dict | None, signals: str | None = None
 ) -> None:
-    from roadmu.signal_adapter import constant_signals
-    from roadmu.signal_map import load_signal_map
+    from roadmu.cosim.signal_adapter import constant_signals
+    from roadmu.data.signal_map import load_signal_map
 
     signal_map = load_signal_map(signals) if signals else None
     _worker["grid"] = load_grid(grid_path, around)
@@ -190,7 +190,7 @@ RAY_CHUNK = 8  # grid runs per Ray task: ~0.1 s of simulation each, so the sched
 
 def _run_chunk(chunk: tuple[str, float, list], blobs: dict[str, bytes]) -> list[tuple[str, dict]]:
     """A Ray task: the rows of a few grid runs, on this worker's instance of the vehicle FMU."""
-    from roadmu.executors import blob_file, on_worker_exit
+    from roadmu.cosim.executors import blob_file, on_worker_exit
 
     digest, step, scenarios = chunk
     if (digest, step) not in _worker:
@@ -212,7 +212,7 @@ def _run_chunk(chunk: tuple[str, float, list], blobs: dict[str, bytes]) -> list[
 
 
 def _iterate_ray(grid: Grid, vehicle_fmu: Path, jobs: int, address: str | None) -> Iterator[tuple[str, dict]]:
-    from roadmu.executors import ExecutorError, TaskError, map_unordered
+    from roadmu.cosim.executors import ExecutorError, TaskError, map_unordered
 
     data = Path(vehicle_fmu).read_bytes()
     digest = hashlib.sha256(data).hexdigest()
@@ -276,7 +276,7 @@ def build_dataset(
 ) -> Dataset:
     """Simulate every grid run and collect its rows (no cache), on ``jobs`` local processes or Ray;
     ``around``: see grid.load_grid; ``signals``: the signal map of a foreign vehicle FMU
-    (roadmu.signal_adapter)."""
+    (roadmu.cosim.signal_adapter)."""
     grid = load_grid(grid_path, around)
     if not Path(vehicle_fmu).exists():
         raise DatasetError(f"vehicle FMU not found: {vehicle_fmu} (run `python build.py`)")
@@ -383,7 +383,7 @@ def get_dataset(
     cached (always built, and the cache entry replaced, with ``rebuild``).
 
     ``around``: VehicleDynamics parameters of a car to draw the grid's fleet around (grid.load_grid).
-    ``signals``: the signal map of a foreign vehicle FMU (roadmu.signal_adapter).
+    ``signals``: the signal map of a foreign vehicle FMU (roadmu.cosim.signal_adapter).
     """
     if not Path(vehicle_fmu).exists():
         raise DatasetError(f"vehicle FMU not found: {vehicle_fmu} (run `python build.py`)")

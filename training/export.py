@@ -13,6 +13,7 @@ from pathlib import Path
 
 import torch
 
+from roadmu.cosim.variants import default_input_set
 from roadmu.estimator.calibration import CALIBRATION_NAMES, CALIBRATION_UNITS
 from roadmu.estimator.features import FEATURE_NAMES, FEATURE_UNITS, INPUT_SET_FEATURES
 from roadmu.estimator.network import HIDDEN, WEIGHTS_DIR, save_weights
@@ -20,7 +21,6 @@ from roadmu.training.config import TrainConfig
 from roadmu.training.dataset import Dataset
 from roadmu.training.grid import Grid
 from roadmu.training.train import TrainedNetwork
-from roadmu.variants import default_input_set
 
 PAPER_TABLE_1 = {"ice": 0.01, "snow": 0.025, "asphalt": 0.0295}  # max outlier shares on training data
 

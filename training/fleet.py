@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from roadmu.calibration import calibration_of
 from roadmu.estimator.inputs import WHEELS
+from roadmu.scenarios.calibration import calibration_of
 from roadmu.scenarios.catalogue import vehicle_default, vehicle_interface
 
 FLEET_PATH = Path(__file__).with_name("fleet.toml")
@@ -60,7 +60,7 @@ class Vehicle:
 
     @property
     def calibration(self) -> dict[str, float]:
-        """What its data sheet tells an estimator (roadmu.calibration): nominal values only."""
+        """What its data sheet tells an estimator (roadmu.scenarios.calibration): nominal values only."""
         return calibration_of(self.parameters)
 
     def deceleration_per_bar(self) -> float:

@@ -24,7 +24,7 @@ from roadmu.estimator.calibration import CALIBRATION_NAMES, PAPER_CAR
 from roadmu.estimator.features import INPUT_SET_FEATURES
 from roadmu.estimator.network import Network
 from roadmu.estimator.road_class import CLASS_NAMES, REFERENCE_MU
-from roadmu.metrics import ASPHALT_MIN, ICE_MAX, SNOW_MAX, Score
+from roadmu.evaluation.metrics import ASPHALT_MIN, ICE_MAX, SNOW_MAX, Score
 from roadmu.training.config import TrainConfig
 from roadmu.training.dataset import Dataset
 from roadmu.training.fleet import REFERENCE_NAME

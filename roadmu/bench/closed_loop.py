@@ -5,7 +5,7 @@ Runs :class:`roadmu.cosim.CoSimulation` (the project's master, connected by name
 times faster than real time the co-simulation runs. The configurations (vehicle alone, vehicle plus
 each FMU) are all loaded at once and take turns scenario by scenario, so that all see the same
 machine load. A configuration may run in CoSimulation's Python step loop instead of its C one
-(``python_loop``): the two side by side are what the C loop saves (roadmu.cosim_stepper).
+(``python_loop``): the two side by side are what the C loop saves (roadmu.cosim.c_stepper).
 """
 
 from __future__ import annotations
@@ -15,8 +15,7 @@ from collections.abc import Collection, Mapping, Sequence
 from contextlib import ExitStack
 from pathlib import Path
 
-from roadmu import cosim_stepper
-from roadmu.cosim import Component, CoSimulation
+from roadmu.cosim import Component, CoSimulation, c_stepper
 from roadmu.scenarios import Scenario
 
 
@@ -32,7 +31,7 @@ def wall_per_simulated_second(
     the configurations named in ``python_loop`` step in CoSimulation's Python loop."""
     simulated = sum(scenario.duration for scenario in scenarios)
     elapsed = dict.fromkeys(downstream, 0.0)
-    cosim_stepper.library()  # built or loaded before the clock runs
+    c_stepper.library()  # built or loaded before the clock runs
     with ExitStack() as stack:
         cosims = {}
         for name, fmu in downstream.items():

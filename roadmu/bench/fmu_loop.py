@@ -7,7 +7,7 @@ same machine load. An FMU without the estimator inputs
 (EmptyC has one input, ``u``) gets its first input set 10 times.
 
 The calls go to the FMU's C functions without ctypes' argument conversion, with value-reference and
-value buffers built once, as roadmu/cosim.py does (roadmu/fmi/fmpy_raw.py, ``unconverted``): fmpy's
+value buffers built once, as roadmu/cosim/master.py does (roadmu/fmi/fmpy_raw.py, ``unconverted``): fmpy's
 convenience wrappers (``slave.getBoolean(...)``) build ctypes arrays and Python lists per call, a
 cost that grows with the number of values and would make an FMU with 15 outputs look dearer than
 EmptyC with one for reasons that are not its own.

@@ -10,7 +10,7 @@ Measured, side by side:
 3. the closed co-simulation of the vehicle alone, with EmptyC and with each estimator
    (closed_loop.py, interleaved scenario by scenario) over the catalogue: wall seconds per
    simulated second; the vehicle alone and with the native estimator also in CoSimulation's Python
-   step loop beside its C one (roadmu.cosim_stepper);
+   step loop beside its C one (roadmu.cosim.c_stepper);
 4. the resident set growth of EmptyC and the native FMU over 1000 instantiate/free cycles and over
    1 M steps of one instance (memory.py), and the native step's stack depth and heap calls.
 
@@ -28,9 +28,9 @@ import numpy as np
 
 from roadmu.bench import bare_step, closed_loop, fmu_loop, memory, stack_usage
 from roadmu.bench.trace import catalogue_trace
+from roadmu.cosim.variants import default_input_set
 from roadmu.estimator.network import weights_path
 from roadmu.scenarios import load_catalogue
-from roadmu.variants import default_input_set
 
 LOOP_FMUS = ("EmptyPython", "FrictionEstimator", "EmptyC", "FrictionEstimatorNative")
 # The Python FMU once more at each of these input sets that is not its default and whose weights ship
@@ -39,7 +39,7 @@ PYTHON_EXTRA_SETS = (6, 7)
 MEMORY_FMUS = ("EmptyC", "FrictionEstimatorNative")
 # EmptyC beside the estimators: what any second FMU costs the master per step
 CLOSED_LOOP_FMUS = ("EmptyC", "FrictionEstimator", "FrictionEstimatorNative")
-# These closed loops once more in CoSimulation's Python step loop, beside its C one (roadmu.cosim_stepper)
+# These closed loops once more in CoSimulation's Python step loop, beside its C one (roadmu.cosim.c_stepper)
 PYTHON_LOOP_SUFFIX = ", Python loop"
 PYTHON_LOOP_CONFIGURATIONS = ("vehicle alone", "FrictionEstimatorNative")
 # The project's speed and memory targets

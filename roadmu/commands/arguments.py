@@ -90,7 +90,7 @@ def add_vehicle_fmu_options(parser: argparse.ArgumentParser) -> None:
 def foreign_vehicle(parser: argparse.ArgumentParser, args: argparse.Namespace):
     """(vehicle FMU path, signal map or None) from --vehicle-fmu/--signals; misuse exits 2 via the parser,
     a bad map prints its one-line error and exits 2."""
-    from roadmu.signal_map import SignalMapError, load_signal_map
+    from roadmu.data.signal_map import SignalMapError, load_signal_map
 
     if args.vehicle_fmu is None:
         if args.signals is not None:

@@ -23,8 +23,6 @@ import sys
 import time
 from pathlib import Path
 
-from roadmu import fmu_info
-from roadmu.batch import BatchError, RunSetup, default_jobs, estimator_column, run_scenarios
 from roadmu.commands.arguments import (
     add_command,
     add_estimator_fmu_option,
@@ -34,17 +32,14 @@ from roadmu.commands.arguments import (
     foreign_vehicle,
     positive_int,
 )
+from roadmu.cosim.batch import BatchError, RunSetup, default_jobs, estimator_column, run_scenarios
+from roadmu.cosim.variants import MODEL_BASED, MODEL_BASED_FMU_NAME, label, model_based_variant
 from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.estimator.network import WEIGHTS_DIR
-from roadmu.evaluation import Evaluation, evaluate_records
-from roadmu.paper_results import load_paper_results
-from roadmu.plots import EstimateSet, save_run_plot
-from roadmu.report import ReportContext, outlier_rows, target_checks, target_sets, write_report
-from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
-from roadmu.scenarios.catalogue import vehicle_default
-from roadmu.scenarios.foreign import foreign_suite
-from roadmu.scoring import WHEELS
-from roadmu.transfer import (
+from roadmu.evaluation.catalogue import Evaluation, evaluate_records
+from roadmu.evaluation.paper_results import load_paper_results
+from roadmu.evaluation.scoring import WHEELS
+from roadmu.evaluation.transfer import (
     PLOT_PATH,
     TransferResult,
     family_rows,
@@ -53,8 +48,13 @@ from roadmu.transfer import (
     score_suite,
     summary_text,
 )
-from roadmu.transfer_plot import save_transfer_plot
-from roadmu.variants import MODEL_BASED, MODEL_BASED_FMU_NAME, label, model_based_variant
+from roadmu.fmi import fmu_info
+from roadmu.report.markdown import ReportContext, outlier_rows, target_checks, target_sets, write_report
+from roadmu.report.plots import EstimateSet, save_run_plot
+from roadmu.report.transfer_plot import save_transfer_plot
+from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
+from roadmu.scenarios.catalogue import vehicle_default
+from roadmu.scenarios.foreign import foreign_suite
 
 INPUT_SET_LABELS = {
     4: r"4-input ($V_0, dV_x, \sigma_i, m_v$)",

@@ -2,7 +2,7 @@
 
 Runs every catalogue scenario in closed loop (VehicleDynamics.fmu + one estimator instance per input
 set, in fresh worker processes) with the settings of the reference folder, and compares every
-estimator output with its reference CSV in a tolerance tube (see roadmu/regression.py). Prints each
+estimator output with its reference CSV in a tolerance tube (see roadmu/evaluation/regression.py). Prints each
 drift (run, variable, time of the first violation, largest deviation) and exits 1 on any drift,
 2 on a usage error, 0 otherwise.
 
@@ -19,8 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from roadmu import fmu_info, paths
-from roadmu.batch import BatchError, RunSetup, default_jobs, run_scenarios
+from roadmu import paths
 from roadmu.commands.arguments import (
     add_command,
     add_estimator_fmu_option,
@@ -28,8 +27,9 @@ from roadmu.commands.arguments import (
     default_fmu,
     positive_int,
 )
+from roadmu.cosim.batch import BatchError, RunSetup, default_jobs, run_scenarios
 from roadmu.estimator.network import WEIGHTS_DIR
-from roadmu.regression import (
+from roadmu.evaluation.regression import (
     REFERENCE_DIR,
     SETTINGS_NAME,
     UPDATE_COMMAND,
@@ -44,6 +44,7 @@ from roadmu.regression import (
     write_reference,
     write_settings,
 )
+from roadmu.fmi import fmu_info
 from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
 
 

@@ -16,10 +16,10 @@ import sys
 from pathlib import Path
 
 from roadmu.commands.arguments import add_command, add_estimator_fmu_option, default_fmu
+from roadmu.data.recordings import RecordingError
+from roadmu.data.signal_map import SignalMapError, load_signal_map
 from roadmu.estimator.estimator import INPUT_SETS
-from roadmu.recordings import RecordingError
-from roadmu.replay import format_summary, replay
-from roadmu.signal_map import SignalMapError, load_signal_map
+from roadmu.evaluation.replay import format_summary, replay
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

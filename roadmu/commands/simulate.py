@@ -18,12 +18,12 @@ from roadmu.commands.arguments import (
     positive_int,
 )
 from roadmu.cosim import Component, CoSimulation, FmiError, write_csv
-from roadmu.plots import estimates_from_result, save_run_plot
+from roadmu.cosim.signal_adapter import constant_signals
+from roadmu.data.signal_map import SignalMapError
+from roadmu.evaluation.summary import format_summary, summarise
+from roadmu.report.plots import estimates_from_result, save_run_plot
 from roadmu.scenarios import UnknownScenarioError, get_scenario, load_catalogue
 from roadmu.scenarios.catalogue import Scenario, vehicle_default
-from roadmu.signal_adapter import constant_signals
-from roadmu.signal_map import SignalMapError
-from roadmu.summary import format_summary, summarise
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -2,7 +2,7 @@
 
 The archive couples DriverInputs (the scenario's driver inputs as breakpoint parameters),
 VehicleDynamics (the scenario's parameters) and FrictionEstimatorNative, connected by name; libcosim
-and other SSP importers run it as it is (see roadmu/ssp.py).
+and other SSP importers run it as it is (see roadmu/cosim/ssp.py).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from pathlib import Path
 
 from roadmu import paths
 from roadmu.commands.arguments import default_fmu, positive_float
+from roadmu.cosim.ssp import write_ssp
 from roadmu.scenarios import UnknownScenarioError, get_scenario
-from roadmu.ssp import write_ssp
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

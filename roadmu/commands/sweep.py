@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from roadmu.commands.arguments import add_command, positive_int
-from roadmu.executors import EXECUTORS
+from roadmu.cosim.executors import EXECUTORS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -34,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def add_executor_options(parser: argparse.ArgumentParser) -> None:
     """--executor, --address and --jobs."""
-    from roadmu.batch import default_jobs
+    from roadmu.cosim.batch import default_jobs
 
     add_ray_options(parser)
     parser.add_argument(
@@ -61,7 +61,7 @@ def add_ray_options(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from roadmu.executors import ExecutorError, TaskError
+    from roadmu.cosim.executors import ExecutorError, TaskError
     from roadmu.sweep.report import write_outputs
     from roadmu.sweep.runner import run_sweep
     from roadmu.sweep.spec import SpecError, load_sweep

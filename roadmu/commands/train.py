@@ -75,8 +75,8 @@ def foreign_summary_of(weights: Path, input_sets: tuple[int, ...], vehicle_fmu: 
     """The foreign suite's dev-part summary of the weights in ``weights``, scored through a native
     estimator FMU built with them (the Python FMU's outputs within 1e-6, and much faster)."""
     from roadmu import paths
+    from roadmu.evaluation.transfer import foreign_summary
     from roadmu.fmi.native_estimator import build_native_estimator
-    from roadmu.transfer import foreign_summary
 
     with tempfile.TemporaryDirectory(prefix="roadmu-train-") as tmp:
         source = paths.FMU_SOURCES / "FrictionEstimatorNative"

@@ -26,7 +26,7 @@ UNITS: dict[str, dict[str, float]] = {
     "bar/s": {"kg": 1, "m": -1, "s": -3, "factor": 1e5},
     "N.m/bar": {"m": 3, "factor": 1e-5},
     "km/h": {"m": 1, "s": -1, "factor": 1 / 3.6},
-    # Units of foreign FMUs (a vehicle's own interface, adapted by a signal map: roadmu.signal_adapter).
+    # Units of foreign FMUs (a vehicle's own interface, adapted by a signal map: roadmu.cosim.signal_adapter).
     "rpm": {"rad": 1, "s": -1, "factor": 2 * 3.141592653589793 / 60},
     "MPa": {"kg": 1, "m": -1, "s": -2, "factor": 1e6},
 }

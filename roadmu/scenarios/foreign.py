@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from roadmu.calibration import calibration_of
 from roadmu.estimator.physics import GRAVITY
 from roadmu.paths import TRAINING_DIR
+from roadmu.scenarios.calibration import calibration_of
 from roadmu.scenarios.catalogue import (
     CatalogueError,
     Scenario,

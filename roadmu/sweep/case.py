@@ -2,7 +2,7 @@
 a communication step; its content key; and how a worker runs and scores it.
 
 A case runs as one co-simulation of the vehicle FMU and one estimator instance, the perturbation in
-the connection between them (roadmu.perturbations), and is scored by roadmu.scoring, the code
+the connection between them (roadmu.cosim.perturbations), and is scored by roadmu.evaluation.scoring, the code
 ``roadmu evaluate`` uses. The braking windows come from the vehicle's own signals (true speed-sensor
 output and pressures, as the co-simulation records them), never from the perturbed inputs: the exam
 is the same whatever the estimator was fed.
@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from roadmu.cosim.perturbations import Perturbation
 from roadmu.estimator.inputs import WHEELS
-from roadmu.perturbations import Perturbation
 from roadmu.scenarios import Scenario
 
 CASE_FORMAT = 1  # bump when a case's metrics change meaning
@@ -114,7 +114,7 @@ def _check_pythonfmu(path: Path, digest: str) -> None:
 
 def _simulation(vehicle: str, estimator: str, blobs: Mapping[str, bytes]):
     from roadmu.cosim import Component, CoSimulation
-    from roadmu.executors import blob_file, on_worker_exit
+    from roadmu.cosim.executors import blob_file, on_worker_exit
 
     key = (vehicle, estimator)
     if key not in _simulations:
@@ -159,7 +159,7 @@ def _finite(value: float | None) -> float | None:
 
 
 def case_metrics(record: np.ndarray, instance: str) -> dict:
-    """The paper's metrics of one recorded run, scored by roadmu.scoring (see ``METRICS``).
+    """The paper's metrics of one recorded run, scored by roadmu.evaluation.scoring (see ``METRICS``).
 
     Shares in %, over every braking-window sample of the four wheels; ``outliers_valid_pct`` over
     those the estimator flags valid, ``coverage_pct`` their share. ``time_to_band_s``/
@@ -167,8 +167,8 @@ def case_metrics(record: np.ndarray, instance: str) -> dict:
     ``correlation``: eq. 6 over the run's window samples of all four wheels (None for a constant
     true mu). ``fault_pct``: share of all samples with the estimator's input_fault flag set.
     """
-    from roadmu.metrics import correlation
-    from roadmu.scoring import RunTrace, score_run
+    from roadmu.evaluation.metrics import correlation
+    from roadmu.evaluation.scoring import RunTrace, score_run
 
     trace = RunTrace(
         time=record["time"],

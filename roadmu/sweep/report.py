@@ -102,7 +102,7 @@ def write_summary(sweep: Sweep, rows: Sequence[dict], out: Path, command: str, t
         f"- Cases: {len(sweep.rows)} table rows, {len(sweep.cases)} distinct simulations; "
         f"communication step {sweep.step * 1e3:g} ms unless an axis sets it",
         "- Each cell: outliers [%] / MAE over every braking-window sample of the four wheels, pooled "
-        "over the runs (roadmu.scoring, as in `roadmu evaluate`); table: cases.csv",
+        "over the runs (roadmu.evaluation.scoring, as in `roadmu evaluate`); table: cases.csv",
         "",
     ]
     for index, axis in enumerate(sweep.axes):

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from roadmu.executors import map_unordered
+from roadmu.cosim.executors import map_unordered
 from roadmu.sweep.case import METRICS, Case, run_case
 from roadmu.sweep.spec import Sweep
 

@@ -23,7 +23,7 @@
 Axes are varied one at a time, every other axis at its baseline: cases = axis values x scenarios x
 estimators, per axis. Cases with the same content (an axis value that equals another axis's
 baseline) have the same key and run once. Every estimator is told its vehicle's data-sheet
-calibration (roadmu.calibration, as ``roadmu evaluate`` does; the spec's estimator parameters
+calibration (roadmu.scenarios.calibration, as ``roadmu evaluate`` does; the spec's estimator parameters
 override it): it is calibrated for the car it rides on, and a mismatch is what the perturbations
 model. The perturbations' seed is drawn per scenario from the sweep
 seed, so every estimator and axis value of one scenario sees the same noise and dropouts.
@@ -40,11 +40,11 @@ from pathlib import Path
 from fmpy import read_model_description
 
 from roadmu import paths
-from roadmu.calibration import calibration_of
+from roadmu.cosim.perturbations import NOISE_PARAMETERS, UNITS, Perturbation, PerturbationError
 from roadmu.estimator.inputs import WHEELS
 from roadmu.fmi.builders import ensure_fmu
-from roadmu.perturbations import NOISE_PARAMETERS, UNITS, Perturbation, PerturbationError
 from roadmu.scenarios import Scenario, UnknownScenarioError, get_scenario, scenario_names
+from roadmu.scenarios.calibration import calibration_of
 from roadmu.scenarios.catalogue import vehicle_default, vehicle_interface
 from roadmu.sweep.case import Case, sha256
 

@@ -1,7 +1,7 @@
 """Scoring one braking run's friction estimates against the true road mu, as the paper's Tables 3-7 do.
 
 One code path for ``roadmu evaluate`` (simulated runs) and ``roadmu replay`` (recorded traces with
-ground truth). The rules themselves (bands, outliers, MAE, eq. 6, time to band) are roadmu.metrics;
+ground truth). The rules themselves (bands, outliers, MAE, eq. 6, time to band) are roadmu.evaluation.metrics;
 this module decides *which samples* they are applied to:
 
 - A braking is a stretch where some wheel pressure is at or above ``BRAKE_PRESSURE_MIN`` (2 bar, the
@@ -30,7 +30,7 @@ import numpy as np
 
 from roadmu.estimator.features import V_STOP, WINDOW_FRACTION
 from roadmu.estimator.inputs import WHEELS
-from roadmu.metrics import Score, correlation, in_band, surface_name, time_to_band
+from roadmu.evaluation.metrics import Score, correlation, in_band, surface_name, time_to_band
 
 SIDES = {"left": ("fl", "rl"), "right": ("fr", "rr")}
 # The exam's onset threshold is its own constant on purpose (retuning an estimator's onset must not

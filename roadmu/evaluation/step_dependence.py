@@ -1,6 +1,6 @@
 """How much the estimate depends on the communication step, open loop and closed loop.
 
-    python -m roadmu.step_dependence [--scenario asphalt_80 split_25 ...]
+    python -m roadmu.evaluation.step_dependence [--scenario asphalt_80 split_25 ...]
 
 Open loop: the in-process estimator (the same code as both estimator FMUs, which agree within 1e-6)
 replayed over a recorded vehicle run at step patterns. The vehicle FMU's outputs are recorded at
@@ -75,7 +75,7 @@ def step_starts(trace: np.ndarray, pattern: Sequence[float]) -> np.ndarray:
 
 
 def run_estimator(trace: np.ndarray) -> np.ndarray:
-    """The estimator stepped at ``trace``'s times, as roadmu.replay.run_fmu steps an FMU: outputs
+    """The estimator stepped at ``trace``'s times, as roadmu.evaluation.replay.run_fmu steps an FMU: outputs
     after each step, at the step's end time."""
     estimator = FrictionEstimator()
     rows = []

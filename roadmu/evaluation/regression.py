@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
-from roadmu.batch import instance_name
+from roadmu.cosim.batch import instance_name
 from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.paths import FMU_SOURCES
 
@@ -95,7 +95,7 @@ def reference_path(directory: Path, scenario: str) -> Path:
 
 
 def reference_table(record: np.ndarray, input_sets: tuple[int, ...]) -> np.ndarray:
-    """``time`` and every estimator output of the given input sets from a roadmu.batch record."""
+    """``time`` and every estimator output of the given input sets from a roadmu.cosim.batch record."""
     prefixes = tuple(f"{instance_name(n)}." for n in input_sets)
     names = ["time"] + [n for n in record.dtype.names if n.startswith(prefixes)]
     return record[names]

@@ -1,10 +1,10 @@
 /* The communication steps of roadmu.cosim.CoSimulation in C: for each step, every FMU's connected
  * inputs set from the bus, every FMU's fmi2DoStep, every FMU's outputs read into the bus, the
  * external inputs of the next point copied in and the bus recorded. The same calls in the same order
- * as the Python loop in roadmu/cosim.py (which stays the reference and the fallback), the same
+ * as the Python loop in roadmu/cosim/master.py (which stays the reference and the fallback), the same
  * values: only copies of doubles, and Integer/Boolean values converted as numpy converts them.
  *
- * roadmu/cosim_stepper.py describes each call in a StepCall, compiles this file once per source and
+ * roadmu/cosim/c_stepper.py describes each call in a StepCall, compiles this file once per source and
  * flag set into the build cache and calls cosim_steps per run. The loop stops at the first call that
  * returns anything but fmi2OK and says where (step, call): the caller logs a warning or raises with
  * the FMU's log, exactly as the Python loop does, and resumes after a warning with the next call.

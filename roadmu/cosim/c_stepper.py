@@ -1,4 +1,4 @@
-"""The co-simulation's step loop in C (cosim_stepper.c): one call runs thousands of communication
+"""The co-simulation's step loop in C (c_stepper.c): one call runs thousands of communication
 steps of every FMU, where the Python loop of roadmu.cosim pays the interpreter and ctypes for each
 of some five FMI calls per FMU and step.
 
@@ -48,10 +48,10 @@ from roadmu.paths import BUILD_DIR
 
 log = logging.getLogger(__name__)
 
-SOURCE = Path(__file__).resolve().with_name("cosim_stepper.c")
+SOURCE = Path(__file__).resolve().with_name("c_stepper.c")
 CACHE_DIR = BUILD_DIR / "cosim_stepper"
 CHUNK_STEPS = 4096  # steps per C call: about 20 ms of a vehicle-plus-estimator run
-# StepCall.kind in cosim_stepper.c, by (direction, FMI type)
+# StepCall.kind in c_stepper.c, by (direction, FMI type)
 KINDS = {
     ("set", "Real"): 0,
     ("set", "Integer"): 1,

@@ -10,7 +10,7 @@ then every FMU steps t -> t + step. A downstream FMU therefore sees exactly what
 replaying the recorded upstream outputs with ``fmpy.simulate_fmu(input=...)``.
 
 ``run(input_hooks=...)`` is the one place where a connection may change values on their way: a hook
-(e.g. a roadmu.perturbations.Perturbation) bound to an instance sees that instance's Real inputs at
+(e.g. a roadmu.cosim.perturbations.Perturbation) bound to an instance sees that instance's Real inputs at
 every communication point, after they are copied from the bus and before they are set.
 
 The result is one structured array: ``time`` [s], the external inputs, then every output of every
@@ -18,7 +18,7 @@ FMU, in FMU order; an output whose name is already taken is prefixed ``<instance
 
 Made for many runs: a ``CoSimulation`` extracts and loads each FMU once, resolves value references
 once, and per run only instantiates, initialises and steps, with ctypes buffers reused across steps.
-The steps run in C (roadmu.cosim_stepper: the same FMI calls in the same order, bit-identical
+The steps run in C (roadmu.cosim.c_stepper: the same FMI calls in the same order, bit-identical
 results), about 3x faster than the Python loop, which stays the fallback (no C compiler, an input
 hook, a signal-mapped FMU) and the reference the C loop is tested against.
 Every FMI status is checked: a warning is logged, an error raises ``FmiError`` quoting the FMU's log.
@@ -48,8 +48,8 @@ from fmpy.fmi2 import (
     fmi2ValueReference,
 )
 
-from roadmu import cosim_stepper
-from roadmu.cosim_stepper import CStepper, StepCall
+from roadmu.cosim import c_stepper
+from roadmu.cosim.c_stepper import CStepper, StepCall
 from roadmu.fmi import fmi_logging, pythonfmu_exit
 from roadmu.fmi.fmi_logging import FmuMessage, status_name
 from roadmu.fmi.fmpy_raw import raw_functions, unconverted
@@ -82,8 +82,8 @@ class FmiError(RuntimeError):
 @dataclass(frozen=True)
 class Component:
     """One FMU of a co-simulation: its file, instance name (default: model name) and parameters.
-    ``signal_map`` (a roadmu.signal_map.SignalMap): a foreign FMU's names and units, adapted to
-    roadmu's by roadmu.signal_adapter."""
+    ``signal_map`` (a roadmu.data.signal_map.SignalMap): a foreign FMU's names and units, adapted to
+    roadmu's by roadmu.cosim.signal_adapter."""
 
     path: Path
     name: str | None = None
@@ -181,7 +181,7 @@ class _Slave:
             raise
 
     def _adapt(self, component: Component) -> None:
-        """Where a subclass renames ``variables``, ``outputs`` and ``inputs`` (roadmu.signal_adapter);
+        """Where a subclass renames ``variables``, ``outputs`` and ``inputs`` (roadmu.cosim.signal_adapter);
         called before the value-reference groups are made and the library is loaded."""
 
     def output_names(self) -> list[str]:
@@ -329,10 +329,10 @@ class _Slave:
         return unconverted(self.raw[function]), arguments
 
     def c_step_calls(self, offset: int) -> tuple[list[StepCall], StepCall, list[StepCall]] | None:
-        """This instance's per-step calls for the C step loop (roadmu.cosim_stepper): (sets, its
+        """This instance's per-step calls for the C step loop (roadmu.cosim.c_stepper): (sets, its
         fmi2DoStep, gets writing the outputs to the bus from ``offset`` on), in the Python loop's
         order; None where the Python loop must make them: an input hook (Python code on the way),
-        or a subclass with its own step_calls (roadmu.signal_adapter's unit conversions)."""
+        or a subclass with its own step_calls (roadmu.cosim.signal_adapter's unit conversions)."""
         if self.input_hook is not None or type(self).step_calls is not _Slave.step_calls:
             return None
         component, check = self.fmu.component, self.check
@@ -382,7 +382,7 @@ class _Slave:
 def _slave_class(component: Component) -> type[_Slave]:
     if component.signal_map is None:
         return _Slave
-    from roadmu.signal_adapter import AdaptedSlave  # noqa: PLC0415 (it builds on this module)
+    from roadmu.cosim.signal_adapter import AdaptedSlave  # noqa: PLC0415 (it builds on this module)
 
     return AdaptedSlave
 
@@ -392,7 +392,7 @@ class CoSimulation:
 
     ``fmus``: FMU paths or Components, upstream first. ``step``: communication step [s].
     ``decimation``: record every n-th communication point (0, n, 2n, ... steps). ``c_stepper``:
-    step in C where possible (roadmu.cosim_stepper; same results), False for the Python loop.
+    step in C where possible (roadmu.cosim.c_stepper; same results), False for the Python loop.
     ``stepped_in`` says which loop ran the last run's steps ("C" or "Python").
     Use as a context manager, or call ``close()``.
     """
@@ -571,9 +571,9 @@ class CoSimulation:
         ext: np.ndarray | None,
         record: np.ndarray,
     ) -> CStepper | None:
-        """The C loop for this run's steps (roadmu.cosim_stepper); None if it is off, did not build,
+        """The C loop for this run's steps (roadmu.cosim.c_stepper); None if it is off, did not build,
         or an instance needs the Python loop (_Slave.c_step_calls)."""
-        steps = cosim_stepper.library() if self.c_stepper else None
+        steps = c_stepper.library() if self.c_stepper else None
         if steps is None:
             return None
         calls = [slave.c_step_calls(offset) for slave, offset in zip(self.slaves, offsets, strict=True)]

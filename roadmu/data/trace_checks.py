@@ -16,9 +16,9 @@ import math
 
 import numpy as np
 
+from roadmu.data.recordings import Recording, RecordingError
+from roadmu.data.signal_map import SignalMap
 from roadmu.estimator.inputs import WHEELS
-from roadmu.recordings import Recording, RecordingError
-from roadmu.signal_map import SignalMap
 
 MIN_ROWS = 10
 MS_INTERVAL = 0.5  # s: a median sample interval at or above this looks like milliseconds

@@ -5,7 +5,7 @@ A :class:`Recording` holds named channels, each with its own time stamps [s], va
 file declares (None where it declares none). A CSV has one time column shared by every channel; an
 MDF4 file one time base per channel group; a CAN log one per message (a channel of a CAN log is named
 ``Message.Signal``, its time is the frame's time stamp minus the first frame's, so 0 is the log's
-first frame). Which channel is which roadmu signal is the signal map's business (roadmu.signal_map).
+first frame). Which channel is which roadmu signal is the signal map's business (roadmu.data.signal_map).
 
 Every reading error is a :class:`RecordingError` whose message names the file and, for a CSV, the
 line and column: an empty or header-only file, a cell that is not a number, a row of the wrong

@@ -1,7 +1,7 @@
 """Scoring the catalogue's closed-loop runs per estimator variant, and pooling eq. 6 as Tables 6-7 need.
 
-Each run of roadmu.batch holds every estimator variant's estimates (roadmu.variants: the network per
-input set, keys 4, 5, 6, and the model-based reference, key "model_based"); roadmu.scoring scores one
+Each run of roadmu.cosim.batch holds every estimator variant's estimates (roadmu.cosim.variants: the network per
+input set, keys 4, 5, 6, and the model-based reference, key "model_based"); roadmu.evaluation.scoring scores one
 (run, variant) pair. The eq. 6 correlation of one run is undefined wherever the true mu under a
 wheel is constant (every run but the jump), so it is pooled, per wheel and variant, over the
 scored samples of the normal-braking runs (kinds normal and cycles: Figs. 7-14, Table 6) and of the
@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from roadmu.cosim.variants import VariantKey, estimator_column
+from roadmu.evaluation.scoring import WHEELS, RunScore, RunTrace, pooled_correlation, score_run
 from roadmu.scenarios import Scenario
-from roadmu.scoring import WHEELS, RunScore, RunTrace, pooled_correlation, score_run
-from roadmu.variants import VariantKey, estimator_column
 
 POOLS = {"normal": ("normal", "cycles"), "extreme": ("abs", "jump", "split")}
 POOL_TITLES = {
@@ -27,7 +27,7 @@ POOL_TITLES = {
 
 
 def run_trace(record: np.ndarray, key: VariantKey) -> RunTrace:
-    """The signals of a roadmu.batch record that score the estimates of variant ``key``."""
+    """The signals of a roadmu.cosim.batch record that score the estimates of variant ``key``."""
     return RunTrace(
         time=record["time"],
         vx=record["vx"],
@@ -42,7 +42,7 @@ def run_trace(record: np.ndarray, key: VariantKey) -> RunTrace:
 class Evaluation:
     """Scores of every (scenario, variant) and the pooled eq. 6 per (pool, variant).
 
-    ``estimators`` are the variant keys (roadmu.variants); ``pooled[(pool, key)][wheel]`` is
+    ``estimators`` are the variant keys (roadmu.cosim.variants); ``pooled[(pool, key)][wheel]`` is
     (coefficient or None, samples).
     """
 

@@ -1,5 +1,5 @@
 """A foreign FMU in a roadmu co-simulation: its variables under roadmu's names and units, through a
-signal map (roadmu.signal_map).
+signal map (roadmu.data.signal_map).
 
 ``Component(path, signal_map=...)`` makes roadmu.cosim load the FMU as an :class:`AdaptedSlave`: every
 variable the map names is renamed to its roadmu signal and converted linearly (pint's scale and
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from roadmu.cosim import _Slave
-from roadmu.signal_map import SignalMap
+from roadmu.cosim.master import _Slave
+from roadmu.data.signal_map import SignalMap
 
 
 class AdaptedSlave(_Slave):

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402 (the backend must be chosen first)
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from roadmu.transfer import DECEL_BASELINE, TARGET_EXTREME_EACH, TYRE_LABELS, TransferResult  # noqa: E402
+from roadmu.evaluation.transfer import DECEL_BASELINE, TARGET_EXTREME_EACH, TYRE_LABELS, TransferResult  # noqa: E402
 
 PLOTTED = ("6-input", "7-input", "model-based", DECEL_BASELINE)  # estimator labels, in bar order
 COLOURS = {

@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from roadmu import metrics
 from roadmu.estimator.inputs import WHEELS
+from roadmu.evaluation import metrics
 
 STOPPED_SPEED = 0.05  # m/s: below this the car counts as stopped
 SLIP_MIN_SPEED = 2.0  # m/s: peak slip is taken above this speed (at a crawl any slip ratio means little)

@@ -1,7 +1,7 @@
 """Vehicles not seen in training: the foreign-vehicle suite scored, tabulated and summarised.
 
-The runs are roadmu.batch records of the suite (training/foreign.toml via roadmu.scenarios.foreign)
-and are scored by roadmu.evaluation / roadmu.scoring, exactly as ``roadmu evaluate`` scores the
+The runs are roadmu.cosim.batch records of the suite (training/foreign.toml via roadmu.scenarios.foreign)
+and are scored by roadmu.evaluation.catalogue / roadmu.evaluation.scoring, exactly as ``roadmu evaluate`` scores the
 catalogue. Beside the estimators one baseline is scored the same way: the vehicle's smoothed
 deceleration over g (``DECEL_BASELINE``), the friction a car shows while its brakes saturate the
 road, and the figure to beat for the shipped network on foreign traces.
@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
+from roadmu.cosim.variants import VariantKey
+from roadmu.cosim.variants import label as variant_label
 from roadmu.estimator.physics import GRAVITY
-from roadmu.evaluation import Evaluation, evaluate_records
+from roadmu.evaluation.catalogue import Evaluation, evaluate_records
+from roadmu.evaluation.scoring import WHEELS, RunScore, RunTrace, score_run
 from roadmu.scenarios.foreign import ForeignSuite, foreign_suite
-from roadmu.scoring import WHEELS, RunScore, RunTrace, score_run
-from roadmu.variants import VariantKey
-from roadmu.variants import label as variant_label
 
 DECEL_BASELINE = "decel/g"
 DECEL_WINDOW = 0.3  # s, the speed difference over this span gives the deceleration ...
@@ -84,7 +84,7 @@ def score_suite(
     records: Mapping[str, np.ndarray], estimators: Sequence[VariantKey], suite: ForeignSuite | None = None
 ) -> TransferResult:
     """Score the records of the suite's runs for every estimator variant (input sets and the
-    model-based reference, roadmu.variants), plus the decel/g baseline."""
+    model-based reference, roadmu.cosim.variants), plus the decel/g baseline."""
     suite = suite or foreign_suite()
     scenarios = [suite.scenarios[name] for name in records]
     evaluation = evaluate_records(scenarios, records, estimators)
@@ -213,7 +213,7 @@ def target_rows(result: TransferResult) -> list[dict[str, str]]:
 
 def markdown_section(result: TransferResult, part: str | None) -> str:
     """The report's section 'vehicles not seen in training'."""
-    from roadmu.report import markdown_table
+    from roadmu.report.markdown import markdown_table
 
     which = {None: "both parts", "dev": "the dev part", "test": "the test part"}[part]
     vehicles = sorted({result.suite.vehicle[s.name] for s in result.evaluation.scenarios})
@@ -224,7 +224,7 @@ def markdown_section(result: TransferResult, part: str | None) -> str:
         f"{', '.join(vehicles)}. Vehicles and the Burckhardt tyre law never appear in the training fleet; "
         "about 1 % rolling-radius error per wheel and a mass-estimate error are not told to the estimator, "
         "which is told each vehicle's data-sheet calibration where it has the parameters. Scored by the "
-        "same code as the catalogue's tables (roadmu.scoring). The dev part is for design decisions; the test part gives the "
+        "same code as the catalogue's tables (roadmu.evaluation.scoring). The dev part is for design decisions; the test part gives the "
         f"reported figures. `{DECEL_BASELINE}`: the smoothed deceleration over g, scored the same way.",
         "",
     ]
@@ -265,7 +265,7 @@ def foreign_summary(
 ) -> str:
     """Run the foreign suite's ``part`` with the estimator FMU and return its summary text (for
     ``roadmu train``: the dev part, the one design decisions may look at)."""
-    from roadmu.batch import RunSetup, run_scenarios
+    from roadmu.cosim.batch import RunSetup, run_scenarios
 
     suite = foreign_suite().select(part)
     setup = RunSetup(Path(vehicle_fmu), Path(estimator_fmu), tuple(input_sets), suite="foreign")

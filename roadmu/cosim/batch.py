@@ -1,10 +1,10 @@
 """Closed-loop runs of catalogue scenarios in fresh worker processes, for evaluate and regress.
 
 Each scenario runs as ONE co-simulation of VehicleDynamics.fmu and every estimator variant
-(roadmu.variants): one FrictionEstimator instance per requested input set (instances ``set4``,
+(roadmu.cosim.variants): one FrictionEstimator instance per requested input set (instances ``set4``,
 ``set5``, ``set6`` with the ``input_set`` parameter) and any further estimator FMUs of
 ``RunSetup.references`` (e.g. the model-based reference, instance ``model_based``), all connected to
-the vehicle by name. The runs happen in fresh worker interpreters (``python -m roadmu.batch``), never in
+the vehicle by name. The runs happen in fresh worker interpreters (``python -m roadmu.cosim.batch``), never in
 the calling one: pythonfmu FMUs share their host's sys.modules (docs/toolchain.md). Each worker
 loads the FMUs once and runs its share of the scenarios, split by simulated time, longest first.
 
@@ -27,9 +27,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from roadmu.cosim.variants import EstimatorVariant, estimator_column, instance_name, network_variants
 from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.estimator.inputs import WHEELS
-from roadmu.variants import EstimatorVariant, estimator_column, instance_name, network_variants
 
 __all__ = ["BatchError", "RunSetup", "default_jobs", "estimator_column", "instance_name", "run_scenarios"]
 
@@ -56,7 +56,7 @@ class RunSetup:
     step: float = 1e-3
     decimation: int = 1
     suite: str = "catalogue"  # roadmu.scenarios.suites: where the run names come from
-    vehicle_signals: Path | None = None  # signal map of a foreign vehicle FMU (roadmu.signal_adapter)
+    vehicle_signals: Path | None = None  # signal map of a foreign vehicle FMU (roadmu.cosim.signal_adapter)
     references: tuple[EstimatorVariant, ...] = ()
 
     @property
@@ -94,10 +94,10 @@ def _worker(spec: dict, out_dir: Path) -> None:
     from fmpy import read_model_description
 
     from roadmu.cosim import Component, CoSimulation
+    from roadmu.cosim.signal_adapter import constant_signals
+    from roadmu.data.signal_map import load_signal_map
     from roadmu.scenarios.foreign import estimator_calibration
     from roadmu.scenarios.suites import suite_scenario
-    from roadmu.signal_adapter import constant_signals
-    from roadmu.signal_map import load_signal_map
 
     estimator_parameters = {}  # instance -> its FMU's parameter names
     for e in spec["estimators"]:
@@ -137,7 +137,7 @@ def run_scenarios(
 ) -> dict[str, np.ndarray]:
     """Run the scenarios ``names`` of ``setup.suite``; return name -> record, in the order of ``names``.
 
-    ``jobs`` worker processes (default: ``default_jobs()``), each a fresh ``python -m roadmu.batch``;
+    ``jobs`` worker processes (default: ``default_jobs()``), each a fresh ``python -m roadmu.cosim.batch``;
     ``progress`` shows a tqdm bar of simulated seconds on stderr. A failing worker raises
     ``BatchError`` quoting its error output (e.g. the FMU log of an FMI error).
     """
@@ -151,7 +151,7 @@ def run_scenarios(
     with tempfile.TemporaryDirectory(prefix="roadmu-batch-") as tmp:
         workers = [
             subprocess.Popen(
-                [sys.executable, "-m", "roadmu.batch", json.dumps(_worker_spec(setup, part)), tmp],
+                [sys.executable, "-m", "roadmu.cosim.batch", json.dumps(_worker_spec(setup, part)), tmp],
                 stdout=subprocess.PIPE,
                 stderr=subprocess.PIPE,
                 text=True,

@@ -1,10 +1,10 @@
 """Replay a recorded trace through the FrictionEstimator FMU (fmpy) and summarise the estimates.
 
-A trace is a measurement file (CSV, MDF4, or a CAN log with a DBC: roadmu.recordings) whose channels
+A trace is a measurement file (CSV, MDF4, or a CAN log with a DBC: roadmu.data.recordings) whose channels
 carry the FMU's inputs (``vx``, ``omega_fl`` .. ``omega_rr``, ``p_fl`` .. ``p_rr``, ``mass``) and a
 time [s], under roadmu's names and units or under the names and units a signal map gives
-(roadmu.signal_map); optional ground truth ``mu_fl`` .. ``mu_rr`` enables the accuracy figures.
-roadmu.trace_inputs turns the channels into one trace (converted, resampled where the rates differ,
+(roadmu.data.signal_map); optional ground truth ``mu_fl`` .. ``mu_rr`` enables the accuracy figures.
+roadmu.data.trace_inputs turns the channels into one trace (converted, resampled where the rates differ,
 checked). The FMU is stepped at the trace's sample times: before each step the inputs are set to the
 row's values (no interpolation), and the outputs after the step are recorded at the next sample time.
 The estimates go to a CSV, or to an MDF4 file when the output ends in ``.mf4``; written to a
@@ -27,14 +27,14 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Fatal
 from fmpy.util import write_csv
 
-from roadmu import scoring
+from roadmu.data.recordings import RecordingError
 from roadmu.estimator.inputs import WHEELS
+from roadmu.evaluation import scoring
+from roadmu.evaluation.metrics import in_band
 from roadmu.fmi import fmi_logging, pythonfmu_exit
-from roadmu.metrics import in_band
-from roadmu.recordings import RecordingError
 
 if TYPE_CHECKING:
-    from roadmu.signal_map import SignalMap
+    from roadmu.data.signal_map import SignalMap
 
 TRUTH_COLUMNS = tuple(f"mu_{w}" for w in WHEELS)
 
@@ -77,11 +77,11 @@ def read_trace(
     dbc: str | Path | None = None,
     parameters: Mapping[str, float | int] | None = None,
 ) -> np.ndarray:
-    """The estimator input trace of a measurement file (see roadmu.trace_inputs), in roadmu units."""
+    """The estimator input trace of a measurement file (see roadmu.data.trace_inputs), in roadmu units."""
     # Imported here: pint and the readers are needed to read files, not to step an FMU (run_fmu).
-    from roadmu.recordings import read_recording
-    from roadmu.signal_map import TIME, identity_map
-    from roadmu.trace_inputs import build_trace
+    from roadmu.data.recordings import read_recording
+    from roadmu.data.signal_map import TIME, identity_map
+    from roadmu.data.trace_inputs import build_trace
 
     parameters = dict(parameters or {})
     required = fmu_inputs(fmu)

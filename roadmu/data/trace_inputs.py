@@ -11,7 +11,7 @@
    time stamps as integer nanoseconds after a start time in milliseconds, so a frame sent on the grid
    can read back a few 1e-7 s late). Written here rather than with asammdf's interpolation because one
    rule must serve CSV, MDF4 and CAN alike.
-3. Sanity of the result (roadmu.trace_checks): a time axis in ms, vx in km/h or wheel speeds in rpm
+3. Sanity of the result (roadmu.data.trace_checks): a time axis in ms, vx in km/h or wheel speeds in rpm
    declared as SI units are errors that say how to declare them in a signal map.
 """
 
@@ -21,9 +21,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from roadmu import trace_checks
-from roadmu.recordings import Channel, Recording, RecordingError
-from roadmu.signal_map import TIME, SignalMap, SignalMapError, same_unit
+from roadmu.data import trace_checks
+from roadmu.data.recordings import Channel, Recording, RecordingError
+from roadmu.data.signal_map import TIME, SignalMap, SignalMapError, same_unit
 
 GRID_TOLERANCE = 1e-6  # s
 

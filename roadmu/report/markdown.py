@@ -13,13 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from roadmu import scoring
-from roadmu.evaluation import POOL_TITLES, POOLS, Evaluation
-from roadmu.metrics import band_limits
-from roadmu.paper_results import PaperResults, figure_of
+from roadmu.cosim.variants import VariantKey, default_input_set, label, title
+from roadmu.evaluation import scoring
+from roadmu.evaluation.catalogue import POOL_TITLES, POOLS, Evaluation
+from roadmu.evaluation.metrics import band_limits
+from roadmu.evaluation.paper_results import PaperResults, figure_of
+from roadmu.evaluation.scoring import WHEELS, RunScore
 from roadmu.scenarios import Scenario
-from roadmu.scoring import WHEELS, RunScore
-from roadmu.variants import VariantKey, default_input_set, label, title
 
 # roadmu's acceptance targets for the 6-input classifier (stated in the report's Targets table,
 # each beside the paper's own figure); the report judges the FMU's default input set on them too.
@@ -435,7 +435,7 @@ _METHOD = f"""\
   0.99 V0 to its first sample at or below 0.2 km/h (so that a stopped car's speed noise cannot reopen
   it), brake-applied samples only. vx is the measured (noisy) speed the estimator sees.
 - **Outlier**: an estimate outside the band of the true road mu under its wheel (ice below 0.2, snow
-  0.2-0.5, asphalt above 0.8, +/- 0.1 elsewhere: roadmu/metrics.py). *all wheels* pools the four
+  0.2-0.5, asphalt above 0.8, +/- 0.1 elsewhere: roadmu/evaluation/metrics.py). *all wheels* pools the four
   wheels' samples (the paper gives one number per run); on the jump run it is also split by the
   highest / lowest true mu, on the split run by side, as Table 5 does.
 - **MAE**: mean absolute error over the same samples, four wheels pooled.
@@ -450,7 +450,7 @@ _METHOD = f"""\
   per wheel over every scored sample of the normal-braking runs (kinds normal + cycles) and of the
   extreme runs (abs + jump + split); each sample weighs the same, so long runs weigh more. Per-run
   values are shown where they are defined (the jump run).
-- **Paper numbers**: transcribed once from Tables 3-7 (roadmu/paper_results.toml). The paper scores
+- **Paper numbers**: transcribed once from Tables 3-7 (roadmu/evaluation/paper_results.toml). The paper scores
   field data with its own (unstated) sample selection; ours are simulated runs of the catalogue."""
 
 
