@@ -16,7 +16,8 @@ from roadmu.estimator.estimator import INPUT_SETS
 from roadmu.evaluation.catalogue import POOLS, evaluate_records
 from roadmu.evaluation.paper_results import figure_of, load_paper_results
 from roadmu.evaluation.scoring import WHEELS
-from roadmu.report.markdown import ReportContext, correlation_rows, outlier_rows, render_report
+from roadmu.report.markdown import ReportContext, render_report
+from roadmu.report.tables import correlation_rows, outlier_rows
 from roadmu.scenarios import get_scenario, load_catalogue
 
 SUBSET = ("asphalt_50", "split_25")  # one normal-braking and one extreme run, 10.5 s simulated

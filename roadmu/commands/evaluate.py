@@ -40,18 +40,19 @@ from roadmu.evaluation.catalogue import Evaluation, evaluate_records
 from roadmu.evaluation.paper_results import load_paper_results
 from roadmu.evaluation.scoring import WHEELS
 from roadmu.evaluation.transfer import (
-    PLOT_PATH,
     TransferResult,
     family_rows,
-    markdown_section,
     run_rows,
     score_suite,
     summary_text,
 )
 from roadmu.fmi import fmu_info
-from roadmu.report.markdown import ReportContext, outlier_rows, target_checks, target_sets, write_report
+from roadmu.report.markdown import ReportContext, write_report
 from roadmu.report.plots import EstimateSet, save_run_plot
+from roadmu.report.tables import outlier_rows
+from roadmu.report.targets import target_checks, target_sets
 from roadmu.report.transfer_plot import save_transfer_plot
+from roadmu.report.transfer_section import PLOT_PATH, markdown_section
 from roadmu.scenarios import UnknownScenarioError, get_scenario, scenario_names
 from roadmu.scenarios.catalogue import vehicle_default
 from roadmu.scenarios.foreign import foreign_suite

@@ -3,6 +3,8 @@
 Modules, one concern each:
 
 - :mod:`.master`         the co-simulation master (``CoSimulation``, ``simulate_scenario``)
+- :mod:`.slave`          one FMU of it: loaded once, instantiated per run, every status checked
+- :mod:`.result_csv`     a run's recorded result as CSV and back
 - :mod:`.c_stepper`      its step loop in C (c_stepper.c), bit-identical to the Python loop
 - :mod:`.signal_adapter` a foreign FMU under roadmu's names and units, through a signal map
 - :mod:`.perturbations`  sensor and calibration errors applied between the vehicle and an estimator
@@ -17,22 +19,27 @@ first use (PEP 562) so that importing the package costs nothing.
 
 from __future__ import annotations
 
-import importlib
-
 _EXPORTS = {
-    "Component": "master",
+    "Component": "slave",
     "CoSimulation": "master",
-    "FmiError": "master",
-    "read_csv": "master",
+    "FmiError": "slave",
+    "read_csv": "result_csv",
     "simulate_scenario": "master",
-    "write_csv": "master",
+    "write_csv": "result_csv",
 }
 
 __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> object:
+    """The master's names, each imported from its module on first use."""
     module = _EXPORTS.get(name)
-    if module is None:
+    if module == "master":
+        from roadmu.cosim import master as module
+    elif module == "slave":
+        from roadmu.cosim import slave as module
+    elif module == "result_csv":
+        from roadmu.cosim import result_csv as module
+    else:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    return getattr(module, name)

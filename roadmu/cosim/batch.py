@@ -93,8 +93,9 @@ def _worker(spec: dict, out_dir: Path) -> None:
     """Run ``spec["names"]``, save each record as ``out_dir/<name>.npy`` and print its name."""
     from fmpy import read_model_description
 
-    from roadmu.cosim import Component, CoSimulation
+    from roadmu.cosim.master import CoSimulation
     from roadmu.cosim.signal_adapter import constant_signals
+    from roadmu.cosim.slave import Component
     from roadmu.data.signal_map import load_signal_map
     from roadmu.scenarios.foreign import estimator_calibration
     from roadmu.scenarios.suites import suite_scenario

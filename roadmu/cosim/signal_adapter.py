@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from roadmu.cosim.master import _Slave
+from roadmu.cosim.slave import Slave
 from roadmu.data.signal_map import SignalMap
 
 
-class AdaptedSlave(_Slave):
-    """A ``_Slave`` whose mapped variables carry roadmu names and units (see the module doc)."""
+class AdaptedSlave(Slave):
+    """A ``Slave`` whose mapped variables carry roadmu names and units (see the module doc)."""
 
     def _adapt(self, component) -> None:
         """Rename the mapped variables and note their conversions; refuse a map that disagrees with
@@ -80,7 +80,7 @@ class AdaptedSlave(_Slave):
 
     def step_calls(self, bus: np.ndarray, offset: int) -> tuple[list, list]:
         """The per-step calls for CoSimulation's loop, through this slave's converting ``set_inputs``
-        and ``get_outputs``: the bound fast path of ``_Slave.step_calls`` reads and writes the bus
+        and ``get_outputs``: the bound fast path of ``Slave.step_calls`` reads and writes the bus
         directly and would skip the unit conversion."""
         clock = [0.0]
 
@@ -98,7 +98,7 @@ class AdaptedSlave(_Slave):
 
     def get_outputs(self, bus: np.ndarray, offset: int, time: float) -> None:
         super().get_outputs(bus, offset, time)
-        if "Real" in self.out_groups:  # the Real group comes first on the bus (cosim._TYPES order)
+        if "Real" in self.out_groups:  # the Real group comes first on the bus (slave.FMI_TYPES order)
             real = bus[offset : offset + self.out_groups["Real"].size]
             real *= self._out_scale
             real += self._out_offset

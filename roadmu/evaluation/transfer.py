@@ -35,7 +35,6 @@ TARGET_NORMAL_MEAN = 0.05  # outlier share, mean over the normal runs
 TARGET_EXTREME_EACH = 0.10  # outlier share, every abs / jump / split run
 TARGET_MAE = 0.06  # mean MAE over the runs
 TYRE_LABELS = {0: "MF, mu-shaped", 1: "MF, peak-scaled", 2: "Burckhardt", 3: "brush"}
-PLOT_PATH = "figures/foreign_outliers.png"  # the section's bar chart, relative to the report's folder
 
 
 def deceleration_over_g(time: np.ndarray, vx: np.ndarray) -> np.ndarray:
@@ -209,32 +208,6 @@ def target_rows(result: TransferResult) -> list[dict[str, str]]:
         for label, scores in result.scores.items()
         for target, measured, met in _targets(result, scores)
     ]
-
-
-def markdown_section(result: TransferResult, part: str | None) -> str:
-    """The report's section 'vehicles not seen in training'."""
-    from roadmu.report.markdown import markdown_table
-
-    which = {None: "both parts", "dev": "the dev part", "test": "the test part"}[part]
-    vehicles = sorted({result.suite.vehicle[s.name] for s in result.evaluation.scenarios})
-    lines = [
-        "## Vehicles not seen in training (foreign-vehicle suite)",
-        "",
-        f"`training/foreign.toml`, {which}: {len(result.evaluation.scenarios)} runs of "
-        f"{', '.join(vehicles)}. Vehicles and the Burckhardt tyre law never appear in the training fleet; "
-        "about 1 % rolling-radius error per wheel and a mass-estimate error are not told to the estimator, "
-        "which is told each vehicle's data-sheet calibration where it has the parameters. Scored by the "
-        "same code as the catalogue's tables (roadmu.evaluation.scoring). The dev part is for design decisions; the test part gives the "
-        f"reported figures. `{DECEL_BASELINE}`: the smoothed deceleration over g, scored the same way.",
-        "",
-    ]
-    for vehicle in vehicles:
-        lines.append(f"- `{vehicle}`: {result.suite.descriptions[vehicle]}")
-    lines += ["", "### Targets", "", markdown_table(target_rows(result), align_left=3)]
-    lines += ["", "### Per family", "", markdown_table(family_rows(result), align_left=2)]
-    lines += ["", "### Per run", "", f"![outliers per run]({PLOT_PATH})", ""]
-    lines += [markdown_table(run_rows(result), align_left=6)]
-    return "\n".join(lines)
 
 
 def summary_text(result: TransferResult, part: str | None) -> str:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from fmpy.fmi3 import FMU3Slave, fmi3IntermediateUpdateCallback, fmi3LogMessageCallback
 
-from roadmu.fmi.conformance import DriverBase
+from roadmu.fmi.conformance_driver import DriverBase
 
 # The table's calls that FMI 3 has no counterpart of (see the module docstring; Driver3 has None).
 NO_FMI3_COUNTERPART = ("fmi2SetupExperiment", "fmi2GetRealStatus of fmi2LastSuccessfulTime", "fmi2CancelStep")
