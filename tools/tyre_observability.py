@@ -23,7 +23,7 @@ from roadmu.estimator.features import FEATURE_NAMES, FeatureParams
 from roadmu.paths import VEHICLE_FMU
 from roadmu.scenarios.calibration import calibration_of
 from roadmu.scenarios.foreign import foreign_suite
-from roadmu.training.dataset import run_rows
+from roadmu.training.dataset_runs import run_rows
 
 TYRE_LAWS = {
     0: "Magic Formula, mu-interpolated",

@@ -5,7 +5,7 @@ period, and its recorded signals go through the estimator's own feature code
 (``roadmu.estimator.features.compute_features``, the single source of truth), parameterised with the
 run's vehicle's data-sheet calibration as a calibrated estimator would be (never the hidden radius or
 mass errors). Every sample at which a wheel's features are refreshed (braking, inside the window of
-eq. 1-4) is one training row.
+eq. 1-4) is one training row (the runs: roadmu.training.dataset_runs).
 
 Runs are spread over local processes, or over Ray (``executor="ray"``: a local Ray or a cluster at
 ``address``; see roadmu.cosim.executors), with a progress bar, and the result is cached on disk under a key
@@ -22,20 +22,39 @@ import logging
 import multiprocessing
 import os
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
-from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator import features as feature_code
-from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
-from roadmu.estimator.inputs import WHEELS
+from roadmu.estimator.features import FEATURE_NAMES
 from roadmu.paths import DATASET_CACHE_DIR, VEHICLE_FMU
-from roadmu.scenarios.calibration import CALIBRATION_NAMES, calibration_of
+from roadmu.scenarios.calibration import CALIBRATION_NAMES
+from roadmu.training.dataset_runs import (
+    close_worker,
+    init_worker,
+    iterate_ray,
+    run_feature_params,
+    run_one,
+    run_rows,
+)
 from roadmu.training.grid import GRID_PATH, Grid, load_grid
+
+__all__ = [
+    "CACHE_DIR",
+    "Dataset",
+    "DatasetError",
+    "build_dataset",
+    "cache_key",
+    "get_dataset",
+    "load_cached",
+    "run_feature_params",
+    "run_rows",
+    "store",
+]
 
 log = logging.getLogger(__name__)
 
@@ -125,114 +144,6 @@ def cache_key(grid: Grid, vehicle_fmu: Path, signals: Path | None = None) -> str
     return digest.hexdigest()[:20]
 
 
-# ---------------------------------------------------------------- one run
-
-_worker: dict = {}
-
-
-def _init_worker(
-    grid_path: str, vehicle_fmu: str, step: float, around: dict | None, signals: str | None = None
-) -> None:
-    from roadmu.cosim.signal_adapter import constant_signals
-    from roadmu.data.signal_map import load_signal_map
-
-    signal_map = load_signal_map(signals) if signals else None
-    _worker["grid"] = load_grid(grid_path, around)
-    _worker["constants"] = constant_signals(signal_map)
-    vehicle = Component(Path(vehicle_fmu), name="VehicleDynamics", signal_map=signal_map)
-    _worker["cosim"] = CoSimulation([vehicle], step=step)
-
-
-def _run_one(name: str) -> tuple[str, dict[str, np.ndarray]]:
-    scenario = _worker["grid"].scenarios[name]
-    result = _worker["cosim"].run(
-        scenario.duration,
-        {**scenario.signals, **_worker["constants"]},
-        {"VehicleDynamics": scenario.parameters},
-    )
-    return name, run_rows(result, run_feature_params(scenario.parameters))
-
-
-def run_feature_params(parameters: Mapping[str, object]) -> FeatureParams:
-    """The pre-processing of a run's own car, as an estimator calibrated from its data sheet runs it
-    (the nominal calibration in its VehicleDynamics ``parameters``, never the hidden errors)."""
-    return FeatureParams(**calibration_of(parameters))
-
-
-def run_rows(result: np.ndarray, params: FeatureParams | None = None) -> dict[str, np.ndarray]:
-    """The training rows of one recorded run (a structured array with the vehicle's outputs)."""
-    omega = np.column_stack([result[f"omega_{w}"] for w in WHEELS])
-    pressure = np.column_stack([result[f"p_{w}"] for w in WHEELS])
-    truth = np.column_stack([result[f"mu_{w}"] for w in WHEELS])
-    trace = compute_features(result["time"], result["vx"], omega, pressure, result["mass"], params)
-    sample, wheel = np.nonzero(trace.updated)
-    onset = _onset_times(trace.time, trace.braking)
-    return {
-        "features": trace.features[sample, wheel].astype(np.float32),
-        "mu": truth[sample, wheel].astype(np.float32),
-        "wheel": wheel.astype(np.int8),
-        "time_since_onset": (trace.time[sample] - onset[sample]).astype(np.float32),
-    }
-
-
-def _onset_times(time: np.ndarray, braking: np.ndarray) -> np.ndarray:
-    """For each sample, the time the braking in progress began (NaN outside braking)."""
-    starts = np.flatnonzero(braking & ~np.concatenate([[False], braking[:-1]]))
-    onset = np.full(time.shape, np.nan)
-    for start in starts:
-        end = start + int(np.argmin(braking[start:])) if not braking[start:].all() else len(time)
-        onset[start:end] = time[start]
-    return onset
-
-
-RAY_CHUNK = 8  # grid runs per Ray task: ~0.1 s of simulation each, so the scheduling cost stays small
-
-
-def _run_chunk(chunk: tuple[str, float, list], blobs: dict[str, bytes]) -> list[tuple[str, dict]]:
-    """A Ray task: the rows of a few grid runs, on this worker's instance of the vehicle FMU."""
-    from roadmu.cosim.executors import blob_file, on_worker_exit
-
-    digest, step, scenarios = chunk
-    if (digest, step) not in _worker:
-        _worker[(digest, step)] = CoSimulation(
-            [Component(blob_file(digest, blobs), name="VehicleDynamics")], step
-        )
-        on_worker_exit(_worker[(digest, step)].close)
-    cosim = _worker[(digest, step)]
-    return [
-        (
-            s.name,
-            run_rows(
-                cosim.run(s.duration, s.signals, {"VehicleDynamics": s.parameters}),
-                run_feature_params(s.parameters),
-            ),
-        )
-        for s in scenarios
-    ]
-
-
-def _iterate_ray(grid: Grid, vehicle_fmu: Path, jobs: int, address: str | None) -> Iterator[tuple[str, dict]]:
-    from roadmu.cosim.executors import ExecutorError, TaskError, map_unordered
-
-    data = Path(vehicle_fmu).read_bytes()
-    digest = hashlib.sha256(data).hexdigest()
-    # Plain dicts: the catalogue's read-only mappings do not pickle.
-    scenarios = [
-        replace(
-            grid.scenarios[n],
-            parameters=dict(grid.scenarios[n].parameters),
-            signals=dict(grid.scenarios[n].signals),
-        )
-        for n in sorted(grid.scenarios)
-    ]
-    chunks = [(digest, grid.step, scenarios[i : i + RAY_CHUNK]) for i in range(0, len(scenarios), RAY_CHUNK)]
-    try:
-        for _, rows in map_unordered(_run_chunk, chunks, {digest: data}, "ray", jobs, address):
-            yield from rows
-    except (ExecutorError, TaskError) as error:
-        raise DatasetError(str(error)) from None
-
-
 def _iterate_runs(
     grid: Grid,
     grid_path: Path,
@@ -244,24 +155,29 @@ def _iterate_runs(
     signals: Path | None = None,
 ) -> Iterator[tuple[str, dict]]:
     if executor == "ray":
+        from roadmu.cosim.executors import ExecutorError, TaskError
+
         if signals is not None:
             raise DatasetError(
                 "a foreign vehicle FMU with a signal map runs on local processes only (--executor local)"
             )
-        yield from _iterate_ray(grid, vehicle_fmu, jobs, address)
+        try:
+            yield from iterate_ray(grid, vehicle_fmu, jobs, address)
+        except (ExecutorError, TaskError) as error:
+            raise DatasetError(str(error)) from None
         return
     names = sorted(grid.scenarios)
     args = (str(grid_path), str(vehicle_fmu), grid.step, around, str(signals) if signals else None)
     if jobs <= 1:
-        _init_worker(*args)
+        init_worker(*args)
         try:
-            yield from map(_run_one, names)
+            yield from map(run_one, names)
         finally:
-            _worker.pop("cosim").close()
+            close_worker()
         return
     context = multiprocessing.get_context("spawn")
-    with context.Pool(jobs, initializer=_init_worker, initargs=args) as pool:
-        yield from pool.imap_unordered(_run_one, names, chunksize=4)
+    with context.Pool(jobs, initializer=init_worker, initargs=args) as pool:
+        yield from pool.imap_unordered(run_one, names, chunksize=4)
 
 
 def build_dataset(
