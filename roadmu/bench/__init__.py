@@ -10,3 +10,5 @@ Modules, one concern each:
 - :mod:`.memory`      resident set growth of a C FMU over instantiate/free cycles and many steps
 - :mod:`.report`      the whole benchmark and its table
 """
+
+__all__ = ["bare_step", "closed_loop", "fmu_loop", "memory", "report", "stack_usage", "trace"]

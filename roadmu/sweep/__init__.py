@@ -5,3 +5,5 @@ run and score in a worker); runner.py runs the missing cases on an executor (roa
 local processes or Ray) with the resumable cache; report.py writes the table, plots and summary.
 The perturbations themselves live in roadmu.cosim.perturbations, usable by any co-simulation.
 """
+
+__all__ = ["case", "report", "runner", "spec"]
