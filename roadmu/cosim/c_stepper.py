@@ -2,12 +2,10 @@
 steps of every FMU, where the Python loop of roadmu.cosim pays the interpreter and ctypes for each
 of some five FMI calls per FMU and step.
 
-Why C: a callgrind profile of the Python loop (vehicle plus native estimator, asphalt_80 from 3 to
-9 s, the difference of two run lengths, per 1 ms step, some 70 k instructions) puts the FMUs' own code
-at about 19 k (VehicleDynamics 14.2 k, libm 3.1 k, FrictionEstimatorNative 0.9 k) and the loop
-itself at the rest: CPython 17.9 k, libffi 12.1 k, ctypes 9.6 k (argument objects), numpy 8.4 k (the
-copies into the bus and the record). In C the whole step costs 18.3 k against 71.1 k
-(``python benchmarks/bench_step_instructions.py --closed-loop``). The C loop makes
+Why C: in the Python loop about three quarters of a closed-loop step's instructions are the loop
+itself (CPython, libffi, ctypes, numpy), not the FMUs; in C a step costs about a quarter of the
+Python loop's (``python benchmarks/bench_step_instructions.py --closed-loop``;
+docs/decisions/2026-12-16-cosim-step-loop-in-c.md). The C loop makes
 the same FMI calls in the same order with the same values (doubles copied, Integer/Boolean values
 converted as numpy converts them), so a run's outputs are bit-identical to the Python loop's
 (tests/test_cosim_c_stepper.py, every output at every step).

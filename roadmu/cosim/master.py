@@ -282,13 +282,10 @@ class CoSimulation:
         """Steps 0 .. len(times) - 2 of the Jacobi scheme, recording every ``decimation``-th bus: in
         C where it can (_c_step_loop), else here in Python.
 
-        The hot loop of every simulation. In Python most of what a step of vehicle plus native
-        estimator costs is this loop, not the FMUs: callgrind
-        (``python benchmarks/bench_step_instructions.py --closed-loop``, asphalt_80) counts
-        44.2 k instructions a step the vehicle alone and 71.1 k with the native estimator, of which
-        the two FMUs' own code is about 19 k; in the C loop 14.9 k and 18.3 k. Here the calls are bound once,
-        with their arguments in their C types, by Slave.step_calls, and called without ctypes'
-        argument conversion (fmpy_raw.unconverted); the C loop makes the same calls.
+        The hot loop of every simulation: in Python most of a step's cost is this loop, not the FMUs
+        (docs/decisions/2026-12-16-cosim-step-loop-in-c.md). Here the calls are bound once, with
+        their arguments in their C types, by Slave.step_calls, and called without ctypes' argument
+        conversion (fmpy_raw.unconverted); the C loop makes the same calls.
         """
         stepper = self._c_step_loop(bus, offsets, times, ext, record)
         self.stepped_in = "Python" if stepper is None else "C"
