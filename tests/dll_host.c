@@ -1,6 +1,6 @@
 /* A small portable FMI 2.0 Co-Simulation host: the same C file is built with gcc (dlopen, the linux64
- * binary) and with mingw-w64 (LoadLibrary, the win64 DLL, run under wine) by test_windows_binaries.py,
- * so the two platforms' binaries of one FMU are compared through one program.
+ * binary) and with the win64 cross compiler (LoadLibrary, the win64 DLL, run under wine) by
+ * test_cross_binaries.py, so the two platforms' binaries of one FMU are compared through one program.
  *
  *     dll_host BINARY GUID TRACE.csv OUT.csv INPUT_VRS OUTPUT_VRS
  *

@@ -1,5 +1,5 @@
 /* What the test hosts dll_host.c and native_c_host.c share: loading an FMI 2.0 Co-Simulation binary
- * (dlopen, or LoadLibrary when built with mingw-w64), a logger that prints to stderr and counts the
+ * (dlopen, or LoadLibrary when built for Windows), a logger that prints to stderr and counts the
  * warnings, reading a CSV trace, and instantiating, stepping and freeing one instance named "host".
  * Header-only: each host is one C file its test compiles with a single gcc (or mingw-w64) command.
  */

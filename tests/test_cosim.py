@@ -15,6 +15,7 @@ from roadmu import cosim as cosim_module
 from roadmu.cosim import Component, CoSimulation, FmiError, read_csv, simulate_scenario, write_csv
 from roadmu.fmi import fmi_logging
 from roadmu.fmi.c_fmu import build_c_fmu
+from roadmu.fmi.cross_compile import HOST
 from roadmu.fmi.fmpy_raw import raw_functions
 from roadmu.scenarios import PiecewiseLinear, get_scenario, load_catalogue
 
@@ -126,7 +127,7 @@ def probe_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (source / "interface.toml").write_text(textwrap.dedent(PROBE_INTERFACE))
     (source / "model.h").write_text(PROBE_MODEL_H)
     (source / "model.c").write_text(PROBE_MODEL_C)
-    return build_c_fmu(source, tmp_path_factory.mktemp("probe_fmu"))
+    return build_c_fmu(source, tmp_path_factory.mktemp("probe_fmu"), platforms=HOST)
 
 
 @pytest.fixture(scope="module")
@@ -272,7 +273,7 @@ def test_an_input_in_another_unit_than_the_output_it_connects_to_is_refused(vehi
     (source / "interface.toml").write_text(interface)
     (source / "model.h").write_text(PROBE_MODEL_H)
     (source / "model.c").write_text(PROBE_MODEL_C)
-    kmh_probe = build_c_fmu(source, tmp_path / "fmu")
+    kmh_probe = build_c_fmu(source, tmp_path / "fmu", platforms=HOST)
     with CoSimulation([Component(vehicle_fmu, name="VehicleDynamics"), kmh_probe]) as cosim:
         with pytest.raises(
             ValueError, match=r"Probe\.vx is declared in km/h but the output it is connected to is in m/s"

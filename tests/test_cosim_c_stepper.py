@@ -14,6 +14,7 @@ from conftest import run_fresh
 from roadmu import cosim_stepper
 from roadmu.cosim import Component, CoSimulation, FmiError
 from roadmu.fmi.c_fmu import build_c_fmu
+from roadmu.fmi.cross_compile import HOST
 from roadmu.scenarios import get_scenario
 
 # A C FMU with an input, an output and a parameter of every FMI type the loop converts: p_fl has
@@ -133,7 +134,7 @@ def relay_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (source / "interface.toml").write_text(textwrap.dedent(RELAY_INTERFACE))
     (source / "model.h").write_text(RELAY_MODEL_H)
     (source / "model.c").write_text(RELAY_MODEL_C)
-    return build_c_fmu(source, tmp_path_factory.mktemp("relay_fmu"), windows=False)
+    return build_c_fmu(source, tmp_path_factory.mktemp("relay_fmu"), platforms=HOST)
 
 
 def _components(fmu_dir: Path, relay_fmu: Path) -> list[Component]:

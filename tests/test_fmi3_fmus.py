@@ -18,6 +18,7 @@ from fmpy.validation import validate_fmu
 
 from roadmu.cosim import simulate_scenario
 from roadmu.fmi.c_fmu import FMI3, build_c_fmu
+from roadmu.fmi.cross_compile import HOST
 from roadmu.fmi.model_description_fmi3 import FMI3_TYPES
 from roadmu.paths import REPO_ROOT
 from roadmu.scenarios.catalogue import get_scenario
@@ -84,8 +85,8 @@ def test_a_feed_through_output_lists_its_input_by_value_reference(tmp_path):
     toml = source / "interface.toml"
     toml.write_text(toml.read_text().replace('name = "y"\n', 'name = "y"\ndepends_on = ["u"]\n'))
     fmus = {
-        "fmi2": build_c_fmu(source, tmp_path / "fmi2", windows=False),
-        "fmi3": build_c_fmu(source, tmp_path / "fmi3", layer=FMI3, windows=False),
+        "fmi2": build_c_fmu(source, tmp_path / "fmi2", platforms=HOST),
+        "fmi3": build_c_fmu(source, tmp_path / "fmi3", layer=FMI3, platforms=HOST),
     }
     for fmu in fmus.values():
         assert validate_fmu(str(fmu)) == []
@@ -97,10 +98,11 @@ def test_a_feed_through_output_lists_its_input_by_value_reference(tmp_path):
 
 
 def test_the_build_is_reproducible(tmp_path):
-    # The DLL's reproducibility is the FMI 2 build's (test_vehicle_fmu.py): same compiler line.
+    # Every platform the compilers here build: the Mach-O libraries carry a UUID and the arm64 one a code
+    # signature, which must come from the content, not from the build's folder or time.
     source = REPO_ROOT / "vehicle_fmus" / "VehicleDynamics"
-    first = build_c_fmu(source, tmp_path / "a", layer=FMI3, windows=False)
-    second = build_c_fmu(source, tmp_path / "b", layer=FMI3, windows=False)
+    first = build_c_fmu(source, tmp_path / "a", layer=FMI3)
+    second = build_c_fmu(source, tmp_path / "b", layer=FMI3)
     assert first.read_bytes() == second.read_bytes()
 
 

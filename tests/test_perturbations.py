@@ -13,6 +13,7 @@ import pytest
 from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator.inputs import WHEELS
 from roadmu.fmi.c_fmu import build_c_fmu
+from roadmu.fmi.cross_compile import HOST
 from roadmu.perturbations import Perturbation, PerturbationError
 from roadmu.scenarios import get_scenario
 
@@ -68,7 +69,7 @@ def echo_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (source / "interface.toml").write_text(_echo_interface())
     (source / "model.h").write_text(textwrap.dedent(ECHO_MODEL_H))
     (source / "model.c").write_text(ECHO_MODEL_C + "\n")
-    return build_c_fmu(source, tmp_path_factory.mktemp("echo_fmu"))
+    return build_c_fmu(source, tmp_path_factory.mktemp("echo_fmu"), platforms=HOST)
 
 
 def _run(vehicle_fmu: Path, echo_fmu: Path, perturbation: Perturbation | None, step: float = 1e-3):

@@ -8,7 +8,6 @@ interpreter (run_fresh): pythonfmu FMUs share the host's sys.modules (docs/toolc
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import zipfile
 from pathlib import Path
@@ -19,7 +18,7 @@ import pythonfmu
 from conftest import run_fresh
 from estimator_traces import braking
 
-from roadmu.fmi.c_fmu import MINGW_GCC
+from roadmu.fmi import cross_compile
 from roadmu.fmi.pythonfmu_guard import FMI2_FUNCTIONS, PYTHON_SUFFIX
 
 NAMES = ("FrictionEstimator", "EmptyPython", "FrictionEstimatorModelBased")
@@ -43,7 +42,7 @@ def test_the_fmu_ships_the_guard_in_front_of_pythonfmus_library(fmu_dir, tmp_pat
     )
     assert sorted(line.split()[-1] for line in symbols.stdout.splitlines()) == sorted(FMI2_FUNCTIONS)
     pythonfmu_dll = (PYTHONFMU_BINARIES / "win64" / "pythonfmu-export.dll").read_bytes()
-    if shutil.which(MINGW_GCC):
+    if cross_compile.compiler_for(cross_compile.WIN64):
         assert binaries[f"binaries/win64/{name}{PYTHON_SUFFIX}.dll"] == pythonfmu_dll
         assert binaries[f"binaries/win64/{name}.dll"] != pythonfmu_dll
     else:  # no cross compiler: pythonfmu's DLL, unguarded, under its usual name

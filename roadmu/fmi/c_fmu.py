@@ -9,24 +9,23 @@ Layout of a C FMU's source folder (the same for every one, like the Reference FM
                                  fmu_instance.c with fmi2_cosim.c (FMI 2) or fmi3_cosim.c
                                  (FMI 3) on top, behind the same fmu_model.h
 
-The packed FMU holds modelDescription.xml, one binary per target (FMI 2: binaries/linux64/<Name>.so
-and binaries/win64/<Name>.dll; FMI 3: binaries/x86_64-linux and binaries/x86_64-windows) and
-sources/ (all C files, the generated variables.h and the FMI headers) so that it can be recompiled
-on another platform. The Windows DLL is cross-compiled with mingw-w64 (Debian package
-gcc-mingw-w64-x86-64); where that compiler is missing the FMU ships without it and the build says
-so once (see :func:`windows_compiler`).
+The packed FMU holds modelDescription.xml, one library per platform a compiler is installed for
+(:mod:`roadmu.fmi.cross_compile`: FMI 2 binaries/linux64/<Name>.so, win64/<Name>.dll and
+darwin64/<Name>.dylib; FMI 3 binaries/x86_64-linux, x86_64-windows, x86_64-darwin and
+aarch64-darwin) and sources/ (all C files, the generated variables.h and the FMI headers) so that it
+can be recompiled on another platform. Linux is built with gcc, the others with zig's C compiler
+(``pip install ziglang``) or, for win64 only, mingw-w64; a build without them ships linux only and
+says so once.
 
 The compilers are called directly rather than through fmpy's CMake build: one compiler call per
 binary is all it takes, and it avoids CMake's missing ``-lm`` trap (see docs/toolchain.md).
-Compiling in the staging folder with relative file names and, for the DLL, without the PE
-timestamp keeps both binaries byte-identical between builds.
+Compiling in the staging folder with relative file names and without timestamps or symbol tables
+in the foreign libraries keeps every binary byte-identical between builds.
 """
 
 from __future__ import annotations
 
 import shutil
-import subprocess
-import sys
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -34,8 +33,10 @@ from pathlib import Path
 
 import fmpy
 
+from roadmu.fmi import cross_compile
 from roadmu.fmi.archive import write_fmu_archive
 from roadmu.fmi.c_variables import c_variables_header
+from roadmu.fmi.cross_compile import PLATFORMS, Platform
 from roadmu.fmi.fmu_documentation import documentation_files
 from roadmu.fmi.interface import Interface, load_interface
 from roadmu.fmi.model_description import CoSimulationCapabilities, content_guid, model_description_xml
@@ -47,13 +48,8 @@ FMI2_HEADERS = FMI_HEADERS
 GUID_HEADER = "fmu_guid.h"
 FMI2_HEADER_NAMES = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 FMI3_HEADER_NAMES = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-fvisibility=default")
-MINGW_GCC = "x86_64-w64-mingw32-gcc"
-# No PE timestamp (reproducible), no symbol table (it names the staging folder), libgcc linked in.
-WINDOWS_CFLAGS = (
-    *("-std=c99", "-O2", "-shared", "-Wall", "-Wextra", "-Werror"),
-    *("-s", "-static-libgcc", "-Wl,--no-insert-timestamp"),
-)
+LINUX_FLAGS = ("-fvisibility=default",)  # the C FMUs' gcc flags beyond cross_compile.GCC's
+CFLAGS = (*cross_compile.COMMON_FLAGS, *cross_compile.GCC.flags, *LINUX_FLAGS)  # the linux line's flags
 # The categories the C runtimes (c_runtime/fmi*_cosim.c) and the models log under.
 LOG_CATEGORIES = (
     ("logStatusWarning", "Log messages with fmi2Warning status."),
@@ -64,38 +60,22 @@ LOG_CATEGORIES = (
 
 @dataclass(frozen=True)
 class FmiLayer:
-    """One FMI version of the C runtime: its wrapper source, headers and binary folders."""
+    """One FMI version of the C runtime: its wrapper source, headers and FMI version (which names
+    the binaries/ folders, see :class:`roadmu.fmi.cross_compile.Platform`)."""
 
     name: str
     runtime: tuple[str, ...]  # its files in c_runtime/; the other version's are left out
     headers: tuple[str, ...]
-    linux_dir: str
-    windows_dir: str
+    fmi_version: str
+
+    def platforms(self, platforms: Sequence[Platform] = PLATFORMS) -> tuple[Platform, ...]:
+        """Those of ``platforms`` this FMI version has a binaries/ folder for."""
+        return tuple(p for p in platforms if p.folder(self.fmi_version))
 
 
 # The model contract (fmu_model.h) speaks fmi2Status, so FMI 3 builds ship the FMI 2 headers too.
-FMI2 = FmiLayer("fmi2", ("fmi2_cosim.c", "fmu_instance.c"), FMI2_HEADER_NAMES, "linux64", "win64")
-FMI3 = FmiLayer(
-    "fmi3",
-    ("fmi3_cosim.c", "fmu_instance.c"),
-    FMI2_HEADER_NAMES + FMI3_HEADER_NAMES,
-    "x86_64-linux",
-    "x86_64-windows",
-)
-_WARNED_NO_MINGW: list[bool] = []
-
-
-def windows_compiler() -> str | None:
-    """The mingw-w64 cross compiler's path, or None (then say once, on stderr, what is skipped)."""
-    path = shutil.which(MINGW_GCC)
-    if path is None and not _WARNED_NO_MINGW:
-        _WARNED_NO_MINGW.append(True)
-        print(
-            f"build: {MINGW_GCC} not found, C FMUs ship without Windows binaries "
-            "(apt-get install gcc-mingw-w64-x86-64 to build them)",
-            file=sys.stderr,
-        )
-    return path
+FMI2 = FmiLayer("fmi2", ("fmi2_cosim.c", "fmu_instance.c"), FMI2_HEADER_NAMES, "2.0")
+FMI3 = FmiLayer("fmi3", ("fmi3_cosim.c", "fmu_instance.c"), FMI2_HEADER_NAMES + FMI3_HEADER_NAMES, "3.0")
 
 
 def _collect_sources(model_dir: Path, extra_sources: Sequence[Path], layer: FmiLayer) -> list[Path]:
@@ -117,21 +97,6 @@ def guid_header(guid: str) -> str:
     )
 
 
-def _compile(
-    compiler: str,
-    flags: Sequence[str],
-    work: Path,
-    sources: list[str],
-    out: str,
-    libs: Sequence[str] = ("-lm",),
-) -> bytes:
-    command = [compiler, *flags, "-I.", *sources, "-o", out, *libs]
-    result = subprocess.run(command, capture_output=True, text=True, cwd=work)
-    if result.returncode != 0:
-        raise RuntimeError(f"{compiler} failed in {work}:\n{' '.join(command)}\n{result.stderr}")
-    return (work / out).read_bytes()
-
-
 def _model_description(interface: Interface, guid: str, layer: FmiLayer, source_names: list[str]) -> bytes:
     if layer is FMI3:
         capabilities = CoSimulationCapabilities(log_categories=LOG_CATEGORIES)
@@ -146,14 +111,15 @@ def build_c_fmu(
     extra_sources: Sequence[Path] = (),
     generated: dict[str, str] | None = None,
     layer: FmiLayer = FMI2,
-    windows: bool | None = None,
+    platforms: Sequence[Platform] | None = None,
 ) -> Path:
     """Compile ``model_dir`` into ``dest_dir/<Name>.fmu`` and return its path.
 
     ``generated`` maps extra file names to contents written next to the generated
     variables.h (for example weight tables generated from training output). ``layer`` is the
-    FMI version (FMI2 or FMI3). ``windows``: add the mingw-w64 DLL (default: when the cross
-    compiler is installed; True without it raises).
+    FMI version (FMI2 or FMI3). ``platforms``: the platforms to build binaries for (default:
+    every one of the FMI version a compiler is installed for, see roadmu.fmi.cross_compile; a
+    platform given here without its compiler raises).
     """
     model_dir = Path(model_dir)
     interface_path = model_dir / "interface.toml"
@@ -169,15 +135,13 @@ def build_c_fmu(
     )
     generated[GUID_HEADER] = guid_header(guid)  # after the GUID: it is not part of the hash
     source_names = [s.name for s in sources if s.suffix == ".c"]
-    mingw = windows_compiler() if windows is not False else None
-    if windows and mingw is None:
-        raise RuntimeError(f"{MINGW_GCC} not found: apt-get install gcc-mingw-w64-x86-64")
+    targets = layer.platforms(cross_compile.available(layer.platforms()) if platforms is None else platforms)
 
     with tempfile.TemporaryDirectory(prefix=f"roadmu-{name}-") as tmp:
         work = _stage(Path(tmp), generated, layer, sources)
         files = {"modelDescription.xml": _model_description(interface, guid, layer, source_names)}
-        files.update(_binaries(work, name, layer, source_names, mingw))
-        files.update(_source_files(work, name, source_names))
+        files.update(_binaries(work, name, layer, source_names, targets))
+        files.update(_source_files(work, name, source_names, layer))
         files.update(documentation_files(model_dir, name))
 
     return write_fmu_archive(Path(dest_dir) / f"{name}.fmu", files)
@@ -195,27 +159,37 @@ def _stage(work: Path, generated: dict[str, str], layer: FmiLayer, sources: Sequ
 
 
 def _binaries(
-    work: Path, name: str, layer: FmiLayer, source_names: list[str], mingw: str | None
+    work: Path, name: str, layer: FmiLayer, source_names: list[str], platforms: Sequence[Platform]
 ) -> dict[str, bytes]:
-    """The FMU's shared libraries by archive path: Linux always, Windows with the mingw-w64 compiler."""
-    files = {
-        f"binaries/{layer.linux_dir}/{name}.so": _compile("gcc", CFLAGS, work, source_names, f"{name}.so")
+    """The FMU's shared library of each of ``platforms`` by archive path."""
+    libraries = cross_compile.compile_libraries(platforms, work, source_names, name, flags=LINUX_FLAGS)
+    return {
+        f"binaries/{platform.folder(layer.fmi_version)}/{name}{platform.suffix}": library
+        for platform, library in libraries.items()
     }
-    if mingw:
-        dll = _compile(mingw, WINDOWS_CFLAGS, work, source_names, f"{name}.dll")
-        files[f"binaries/{layer.windows_dir}/{name}.dll"] = dll
-    return files
 
 
-def _source_files(work: Path, name: str, source_names: list[str]) -> dict[str, bytes]:
+def build_instructions(name: str, source_names: Sequence[str], layer: FmiLayer) -> str:
+    """sources/BUILD.txt: the compile line of every platform the FMI version has (the same text
+    whichever compilers this machine has, so the FMU's sources do not depend on them)."""
+    sources = list(source_names)
+    lines = [f"Compile with: {' '.join(cross_compile.GCC.line(sources, f'{name}.so', LINUX_FLAGS))}"]
+    lines.append("Other platforms, with zig's C compiler (pip install ziglang):")
+    for platform in (p for p in layer.platforms() if p.zig_target):
+        command = cross_compile.zig_compiler(platform, python="python").line(
+            sources, f"{name}{platform.suffix}"
+        )
+        lines.append(f"  binaries/{platform.folder(layer.fmi_version)}: {' '.join(command)}")
+    return "\n".join(lines) + "\n"
+
+
+def _source_files(work: Path, name: str, source_names: list[str], layer: FmiLayer) -> dict[str, bytes]:
     """sources/: every C file and header as compiled, the compile line and buildDescription.xml."""
     files = {
         f"sources/{path.name}": path.read_bytes()
         for path in sorted(work.iterdir())
         if path.suffix in (".c", ".h")
     }
-    files["sources/BUILD.txt"] = (
-        f"Compile with: gcc {' '.join(CFLAGS)} -I. {' '.join(source_names)} -o {name}.so -lm\n"
-    ).encode()
+    files["sources/BUILD.txt"] = build_instructions(name, source_names, layer).encode()
     files["sources/buildDescription.xml"] = build_description_xml(name, tuple(source_names))
     return files

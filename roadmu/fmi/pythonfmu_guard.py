@@ -12,8 +12,10 @@ pythonfmu's library, which it loads from its own folder. The guard's variable ta
 FMUs use (:func:`roadmu.fmi.c_variables.c_variables_header` of the same interface.toml), its GUID the
 modelDescription's.
 
-Platforms: linux64 always (gcc); win64 when the mingw-w64 cross compiler is installed. Without it the
-FMU keeps pythonfmu's unguarded win64 DLL under its usual name, and the build says so once.
+Platforms: every one pythonfmu 0.7.0 ships a library for, linux64 and win64 (it has none for macOS,
+so neither has the guard), from the one guard source, each compiled by the compiler
+:mod:`roadmu.fmi.cross_compile` picks (gcc; zig or mingw-w64 for win64). Without a Windows compiler
+the FMU keeps pythonfmu's unguarded win64 DLL under its usual name, and the build says so once.
 """
 
 from __future__ import annotations
@@ -23,16 +25,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from roadmu.fmi.c_fmu import (
-    COMMON_DIR,
-    FMI2_HEADER_NAMES,
-    FMI_HEADERS,
-    GUID_HEADER,
-    WINDOWS_CFLAGS,
-    _compile,
-    guid_header,
-    windows_compiler,
-)
+from roadmu.fmi import cross_compile
+from roadmu.fmi.c_fmu import COMMON_DIR, FMI2_HEADER_NAMES, FMI_HEADERS, GUID_HEADER, guid_header
 from roadmu.fmi.c_variables import c_variables_header
 from roadmu.fmi.interface import Interface
 
@@ -54,11 +48,11 @@ FMI2_FUNCTIONS = (
     *("fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus"),
     "fmi2GetStringStatus",
 )
-LINUX_CFLAGS = (
-    *("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror"),
-    "-fvisibility=hidden",  # only the FMI functions (FMI2_Export) are exported
-)
-_WARNED_NO_MINGW: list[bool] = []
+LINUX_FLAGS = ("-fvisibility=hidden",)  # only the FMI functions (FMI2_Export) are exported
+LINUX_LIBS = ("-ldl",)
+# The platforms pythonfmu 0.7.0 ships a library for (its resources/binaries/<folder>).
+PYTHONFMU_PLATFORMS = (cross_compile.LINUX64, cross_compile.WIN64)
+_warned_unguarded: list[bool] = []
 
 
 def names_header() -> str:
@@ -92,36 +86,39 @@ def guard_sources(interface: Interface) -> dict[str, str]:
     return sources
 
 
-def _windows_compiler() -> str | None:
-    path = windows_compiler()
-    if path is None and not _WARNED_NO_MINGW:
-        _WARNED_NO_MINGW.append(True)
+def _guarded_platforms(files: dict[str, bytes], name: str) -> list[cross_compile.Platform]:
+    """The platforms of pythonfmu's libraries in ``files`` a compiler is installed for (said once if
+    the win64 DLL stays unguarded for the want of one)."""
+    shipped = [p for p in PYTHONFMU_PLATFORMS if f"binaries/{p.fmi2_dir}/{name}{p.suffix}" in files]
+    if cross_compile.LINUX64 not in shipped:
+        raise RuntimeError(f"pythonfmu built no binaries/linux64/{name}.so")
+    guarded = list(cross_compile.available(shipped))
+    if len(guarded) < len(shipped) and not _warned_unguarded:
+        _warned_unguarded.append(True)
         print("build: the pythonfmu FMUs keep pythonfmu's unguarded win64 DLL", file=sys.stderr)
-    return path
+    return guarded
 
 
 def guard_binaries(
     files: dict[str, bytes], name: str, sources: dict[str, str], guid: str
 ) -> dict[str, bytes]:
     """``files`` (an FMU's archive entries) with pythonfmu's library of each platform renamed and the
-    guard in its place; a win64 DLL stays unguarded where mingw-w64 is missing (said once)."""
+    guard in its place; a win64 DLL stays unguarded where no Windows compiler is installed (said once)."""
     files = dict(files)
-    targets = {"linux64": ("so", "gcc", LINUX_CFLAGS, ("-ldl", "-lm"))}
-    if f"binaries/win64/{name}.dll" in files and (mingw := _windows_compiler()):
-        targets["win64"] = ("dll", mingw, WINDOWS_CFLAGS, ("-lm",))
     with tempfile.TemporaryDirectory(prefix=f"roadmu-guard-{name}-") as tmp:
         work = Path(tmp)
         for file_name, text in {**sources, GUID_HEADER: guid_header(guid)}.items():
             (work / file_name).write_text(text)
         for header in FMI2_HEADER_NAMES:
             shutil.copy(FMI_HEADERS / header, work / header)
-        for platform, (ext, compiler, flags, libs) in targets.items():
-            original = f"binaries/{platform}/{name}.{ext}"
-            if original not in files:
-                raise RuntimeError(f"pythonfmu built no {original}")
-            files[f"binaries/{platform}/{name}{PYTHON_SUFFIX}.{ext}"] = files.pop(original)
-            out = f"{name}.{ext}"
-            files[original] = _compile(compiler, flags, work, [GUARD_SOURCE, "fmu_instance.c"], out, libs)
+        platforms = _guarded_platforms(files, name)
+        guards = cross_compile.compile_libraries(
+            platforms, work, [GUARD_SOURCE, "fmu_instance.c"], name, LINUX_FLAGS, LINUX_LIBS
+        )
+    for platform, guard in guards.items():
+        folder, out = f"binaries/{platform.fmi2_dir}", f"{name}{platform.suffix}"
+        files[f"{folder}/{name}{PYTHON_SUFFIX}{platform.suffix}"] = files.pop(f"{folder}/{out}")
+        files[f"{folder}/{out}"] = guard
     return files
 
 
