@@ -9,8 +9,8 @@ File format::
     [model]
     name = "VehicleDynamics"
     description = "..."
-    start_time = 0.0          # DefaultExperiment
-    stop_time = 10.0
+    start_time = 0.0          # DefaultExperiment: at most MAX_DEFAULT_STEPS steps of step_size
+    stop_time = 1.0
     step_size = 0.001
 
     [[variable]]
@@ -58,6 +58,9 @@ from roadmu.paths import SOURCE_ROOT
 
 VARIABLE_TYPES = ("Real", "Integer", "Boolean")
 CAUSALITIES = ("input", "output", "parameter", "local")
+# fmpy 0.3.32 `simulate` without options doubles the DefaultExperiment's stepSize until the run has at
+# most this many steps: the DefaultExperiment of every FMU keeps within it (see _check_default_experiment).
+MAX_DEFAULT_STEPS = 1000
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,7 @@ class Interface:
     description: str
     variables: tuple[Variable, ...]
     start_time: float = 0.0
-    stop_time: float = 10.0
+    stop_time: float = 1.0
     step_size: float = 1e-3
     extra: dict = field(default_factory=dict)
 
@@ -211,12 +214,29 @@ def load_interface(path: str | Path) -> Interface:
         for k, v in model.items()
         if k not in ("name", "description", "start_time", "stop_time", "step_size")
     }
-    return Interface(
+    interface = Interface(
         name=model["name"],
         description=model.get("description", ""),
         variables=tuple(variables),
         start_time=float(model.get("start_time", 0.0)),
-        stop_time=float(model.get("stop_time", 10.0)),
+        stop_time=float(model.get("stop_time", 1.0)),
         step_size=float(model.get("step_size", 1e-3)),
         extra=extra,
     )
+    _check_default_experiment(path, interface)
+    return interface
+
+
+def _check_default_experiment(path: Path, interface: Interface) -> None:
+    """Raise ValueError unless a plain ``fmpy simulate`` keeps the DefaultExperiment's step: fmpy 0.3.32
+    doubles a stepSize until the run has at most MAX_DEFAULT_STEPS steps (an estimator then warns
+    that its communication step is longer than its sample time)."""
+    span, step = interface.stop_time - interface.start_time, interface.step_size
+    if not (step > 0.0 and span > 0.0):
+        raise ValueError(f"{path}: [model] needs step_size > 0 and stop_time > start_time")
+    if span / step > MAX_DEFAULT_STEPS:
+        raise ValueError(
+            f"{path}: [model] stop_time - start_time = {span:g} s is more than {MAX_DEFAULT_STEPS} steps "
+            f"of step_size {step:g} s, so a plain `fmpy simulate` would step coarser: make it at most "
+            f"{MAX_DEFAULT_STEPS * step:g} s"
+        )
