@@ -222,6 +222,39 @@ def traces(fmu_dir):
     }
 
 
+def _wine(program: Path, *args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """``program ARGS`` (a Windows executable) under wine in ``cwd``, with the tests' wine prefix."""
+    prefix = BUILD_DIR / "wine-prefix"
+    prefix.mkdir(parents=True, exist_ok=True)
+    env = {**os.environ, "WINEPREFIX": str(prefix), "WINEDEBUG": "-all"}
+    command = ["wine", str(program), *args]
+    return subprocess.run(command, cwd=cwd, capture_output=True, text=True, timeout=300, env=env)
+
+
+@_needs(WIN64)
+@needs_wine
+def test_the_win64_guard_under_wine_refuses_a_wrong_guid_and_fails_instantiate_cleanly(
+    fmu_dir, hosts, tmp_path
+):
+    """The guard's Windows code runs: its call rules judge fmi2Instantiate first, then it looks for
+    pythonfmu's DLL beside itself; wine has no Windows Python, so that fails with a message, no crash."""
+    name = "FrictionEstimator"
+    fmu = fmu_dir / f"{name}.fmu"
+    folder = tmp_path / "binaries" / "win64"
+    folder.mkdir(parents=True)
+    with zipfile.ZipFile(fmu) as archive:
+        for library in (f"{name}.dll", f"{name}{PYTHON_SUFFIX}.dll"):
+            (folder / library).write_bytes(archive.read(f"binaries/win64/{library}"))
+    (folder / "trace.csv").write_text("time,u\n0,0\n0.001,0\n")
+    guid = fmpy.read_model_description(str(fmu)).guid
+    wrong = _wine(hosts["win64"], f"{name}.dll", "{wrong}", "trace.csv", "out.csv", "0", "0", cwd=folder)
+    assert wrong.returncode == 1, wrong.stderr[-2000:]  # the host's "instantiate failed", not a crash
+    assert f"fmi2Instantiate: GUID {{wrong}} does not match this binary ({guid})" in wrong.stderr
+    right = _wine(hosts["win64"], f"{name}.dll", guid, "trace.csv", "out.csv", "0", "0", cwd=folder)
+    assert right.returncode == 1, right.stderr[-2000:]
+    assert "logStatusError: fmi2Instantiate: " in right.stderr and "GUID" not in right.stderr
+
+
 @_needs(WIN64)
 @needs_wine
 @pytest.mark.parametrize("name", ("VehicleDynamics", "FrictionEstimatorNative"))
@@ -253,17 +286,7 @@ def test_the_dll_under_wine_gives_the_linux_outputs(fmu_dir, traces, hosts, name
         timeout=120,
     )
     assert linux.returncode == 0, linux.stderr[-2000:]
-    prefix = BUILD_DIR / "wine-prefix"
-    prefix.mkdir(parents=True, exist_ok=True)
-    env = {**os.environ, "WINEPREFIX": str(prefix), "WINEDEBUG": "-all"}
-    windows = subprocess.run(
-        ["wine", str(hosts["win64"]), dll.name, md.guid, "trace.csv", "windows.csv", *vrs],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-    )
+    windows = _wine(hosts["win64"], dll.name, md.guid, "trace.csv", "windows.csv", *vrs, cwd=tmp_path)
     assert windows.returncode == 0, windows.stderr[-2000:]
     assert windows.stdout.split()[-2:] == linux.stdout.split()[-2:] == [str(len(trace["time"]) - 1), "steps"]
     ours = np.loadtxt(tmp_path / "windows.csv", delimiter=",", ndmin=2)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import zipfile
 
 import numpy as np
 import pytest
@@ -69,6 +70,45 @@ def test_the_cache_is_used_and_keyed_by_grid_fmu_and_feature_code(small, vehicle
         (tmp_path / name).write_bytes((datasets.ESTIMATOR_SOURCE_DIR / name).read_bytes())
     monkeypatch.setattr(datasets, "ESTIMATOR_SOURCE_DIR", tmp_path)
     assert datasets.cache_key(grid, vehicle_fmu) != dataset.key
+
+
+def _rewritten(fmu, dest, change):
+    """A copy of the FMU ``fmu`` at ``dest`` with its entries passed through ``change`` (name -> bytes)."""
+    with zipfile.ZipFile(fmu) as archive:
+        files = change({info.filename: archive.read(info) for info in archive.infolist()})
+    with zipfile.ZipFile(dest, "w") as archive:
+        for name, data in files.items():
+            archive.writestr(name, data)
+    return dest
+
+
+def test_the_key_hashes_the_vehicles_sources_not_its_binaries(vehicle_fmu, tmp_path):
+    grid = load_grid(write_grid(tmp_path))
+    key = datasets.cache_key(grid, vehicle_fmu)
+
+    def other_binaries(files):  # another compiler's linux library, no foreign platforms
+        kept = {n: d for n, d in files.items() if not n.startswith("binaries/") or "linux64" in n}
+        return {n: d + b"\0" if n.startswith("binaries/") else d for n, d in kept.items()}
+
+    def other_source(files):
+        return {**files, "sources/tyre.c": files["sources/tyre.c"] + b"\n/* changed */\n"}
+
+    assert datasets.cache_key(grid, _rewritten(vehicle_fmu, tmp_path / "a.fmu", other_binaries)) == key
+    assert datasets.cache_key(grid, _rewritten(vehicle_fmu, tmp_path / "b.fmu", other_source)) != key
+
+
+def test_a_vehicle_fmu_without_sources_is_keyed_by_its_linux_binary(vehicle_fmu, tmp_path):
+    grid = load_grid(write_grid(tmp_path))
+
+    def binary_only(files, extra=b""):
+        kept = {n: d for n, d in files.items() if not n.startswith("sources/")}
+        return {n: d + extra if n.startswith("binaries/linux64/") else d for n, d in kept.items()}
+
+    plain = datasets.cache_key(grid, _rewritten(vehicle_fmu, tmp_path / "a.fmu", binary_only))
+    changed = datasets.cache_key(
+        grid, _rewritten(vehicle_fmu, tmp_path / "b.fmu", lambda f: binary_only(f, b"\0"))
+    )
+    assert plain != changed
 
 
 def test_the_key_covers_every_module_the_feature_code_imports():

@@ -9,8 +9,8 @@ eq. 1-4) is one training row.
 
 Runs are spread over local processes, or over Ray (``executor="ray"``: a local Ray or a cluster at
 ``address``; see roadmu.executors), with a progress bar, and the result is cached on disk under a key
-that hashes the grid file, the vehicle FMU and the estimator's source: change any of them and the
-dataset is rebuilt. A cache entry is an ``.npz`` plus a manifest with its SHA-256; an entry whose
+that hashes the grid file, the vehicle FMU's sources and the estimator's source: change any of them
+and the dataset is rebuilt. A cache entry is an ``.npz`` plus a manifest with its SHA-256; an entry whose
 hash does not match (a corrupted or partial write) is reported and rebuilt, never used.
 """
 
@@ -34,6 +34,7 @@ from roadmu.cosim import Component, CoSimulation
 from roadmu.estimator import features as feature_code
 from roadmu.estimator.features import FEATURE_NAMES, FeatureParams, compute_features
 from roadmu.estimator.inputs import WHEELS
+from roadmu.fmi.archive import behaviour_digest
 from roadmu.paths import DATASET_CACHE_DIR, VEHICLE_FMU
 from roadmu.training.grid import GRID_PATH, Grid, load_grid
 
@@ -111,11 +112,13 @@ def _sha256(path: Path) -> str:
 
 def cache_key(grid: Grid, vehicle_fmu: Path, signals: Path | None = None) -> str:
     """Hash of everything the dataset depends on: grid, vehicle FMU (and its signal map), feature
-    code, format."""
+    code, format. The vehicle FMU counts by its sources and modelDescription, not its bytes
+    (roadmu.fmi.archive.behaviour_digest): binaries for other platforms or from another compiler
+    version leave the key as it is."""
     digest = hashlib.sha256()
     digest.update(f"format {FORMAT_VERSION}\n".encode())
     digest.update(hashlib.sha256(grid.source).digest())
-    digest.update(hashlib.sha256(Path(vehicle_fmu).read_bytes()).digest())
+    digest.update(behaviour_digest(Path(vehicle_fmu)))
     if signals is not None:
         digest.update(b"signal map\0" + Path(signals).read_bytes())
     for name in FEATURE_MODULES:
