@@ -16,6 +16,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -28,10 +29,11 @@ from macholib.MachO import MachO
 from macholib.SymbolTable import SymbolTable
 
 from roadmu.cosim import simulate_scenario
-from roadmu.fmi import cross_compile
+from roadmu.fmi import cross_compile, pythonfmu_guard
 from roadmu.fmi.c_fmu import FMI_HEADERS
 from roadmu.fmi.cross_compile import DARWIN64, DARWIN_ARM64, LINUX64, PLATFORMS, WIN64, Platform
-from roadmu.fmi.pythonfmu_guard import PYTHON_SUFFIX
+from roadmu.fmi.interface import load_interface
+from roadmu.fmi.pythonfmu_guard import PYTHON_SUFFIX, guard_sources
 from roadmu.paths import BUILD_DIR, REPO_ROOT
 from roadmu.scenarios.catalogue import get_scenario
 
@@ -174,6 +176,30 @@ def test_every_dylib_exports_the_fmi_functions_and_links_only_libsystem(
     assert install_name == f"{Path(fmu).stem}.dylib"  # not the staging folder's path
 
 
+@pytest.mark.skipif(
+    not cross_compile.has_zig(), reason="ziglang not installed: FMUs ship linux binaries only"
+)
+@pytest.mark.parametrize("fmu, version", [C_FMUS[0], C_FMUS[4]], ids=["fmi2", "fmi3"])
+def test_the_build_lines_in_sources_give_the_shipped_foreign_binaries(fmu_dir, fmu, version, tmp_path):
+    """sources/BUILD.txt's line of each foreign platform, run in the extracted sources/, rebuilds that
+    platform's binary byte for byte: the FMU can be rebuilt from what it ships."""
+    with zipfile.ZipFile(fmu_dir / fmu) as archive:
+        archive.extractall(tmp_path)
+    sources = tmp_path / "sources"
+    lines = re.findall(
+        r"^# binaries/([\w-]+): python (.+)$", (sources / "BUILD.txt").read_text(), re.MULTILINE
+    )
+    assert [folder for folder, _ in lines] == [p.folder(version) for p in FOREIGN if p.folder(version)]
+    for folder, command in lines:
+        env = {**os.environ, "ZIG_LOCAL_CACHE_DIR": str(tmp_path / "zig-cache")}  # not the global cache
+        built = subprocess.run(
+            f"{sys.executable} {command}", shell=True, cwd=sources, capture_output=True, text=True, env=env
+        )
+        assert built.returncode == 0, built.stderr
+        (shipped,) = (tmp_path / "binaries" / folder).iterdir()
+        assert (sources / shipped.name).read_bytes() == shipped.read_bytes(), folder
+
+
 def test_a_build_without_cross_compilers_ships_linux_and_says_once_how_to_get_the_rest(monkeypatch, capsys):
     monkeypatch.setattr(cross_compile, "has_zig", lambda: False)
     monkeypatch.setattr(shutil, "which", lambda name: None)
@@ -183,6 +209,21 @@ def test_a_build_without_cross_compilers_ships_linux_and_says_once_how_to_get_th
     err = capsys.readouterr().err
     assert err.count("build: no compiler for win64, darwin64, aarch64-darwin") == 1
     assert "pip install ziglang" in err
+
+
+def test_without_a_windows_compiler_the_python_fmus_keep_pythonfmus_dll_and_say_so_once(monkeypatch, capsys):
+    monkeypatch.setattr(cross_compile, "has_zig", lambda: False)
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    monkeypatch.setattr(pythonfmu_guard, "_warned_unguarded", [])
+    interface = load_interface(REPO_ROOT / "fmu_src" / "EmptyPython" / "interface.toml")
+    shipped = {"binaries/linux64/EmptyPython.so": b"linux", "binaries/win64/EmptyPython.dll": b"windows"}
+    for _ in range(2):
+        files = pythonfmu_guard.guard_binaries(shipped, "EmptyPython", guard_sources(interface), "{guid}")
+        assert files["binaries/win64/EmptyPython.dll"] == b"windows"  # unguarded, under its usual name
+        assert files[f"binaries/linux64/EmptyPython{PYTHON_SUFFIX}.so"] == b"linux"
+        assert files["binaries/linux64/EmptyPython.so"].startswith(b"\x7fELF")  # the guard
+    err = capsys.readouterr().err
+    assert err.count("the pythonfmu FMUs keep pythonfmu's unguarded win64 DLL (pip install ziglang") == 1
 
 
 def test_without_zig_mingw_builds_win64(monkeypatch):

@@ -47,7 +47,7 @@ def test_sources_in_the_fmu_compile_on_their_own(vehicle_fmu, tmp_path):
 
     unzipped = fmpy.extract(str(vehicle_fmu), str(tmp_path / "fmu"))
     sources = tmp_path / "fmu" / "sources"
-    build_line = (sources / "BUILD.txt").read_text().splitlines()[0].split("Compile with: ", 1)[1]
+    build_line = (sources / "BUILD.txt").read_text().split("Compile with: ", 1)[1].strip()
     assert unzipped
     result = subprocess.run(build_line, shell=True, cwd=sources, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr

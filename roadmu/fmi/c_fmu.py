@@ -171,15 +171,16 @@ def _binaries(
 
 def build_instructions(name: str, source_names: Sequence[str], layer: FmiLayer) -> str:
     """sources/BUILD.txt: the compile line of every platform the FMI version has (the same text
-    whichever compilers this machine has, so the FMU's sources do not depend on them)."""
+    whichever compilers this machine has, so the FMU's sources do not depend on them); the foreign
+    platforms' lines are shell comments, so the text after "Compile with: " runs as it is."""
     sources = list(source_names)
     lines = [f"Compile with: {' '.join(cross_compile.GCC.line(sources, f'{name}.so', LINUX_FLAGS))}"]
-    lines.append("Other platforms, with zig's C compiler (pip install ziglang):")
+    lines.append("# Other platforms, with the C compiler of zig (pip install ziglang), in this folder:")
     for platform in (p for p in layer.platforms() if p.zig_target):
         command = cross_compile.zig_compiler(platform, python="python").line(
             sources, f"{name}{platform.suffix}"
         )
-        lines.append(f"  binaries/{platform.folder(layer.fmi_version)}: {' '.join(command)}")
+        lines.append(f"# binaries/{platform.folder(layer.fmi_version)}: {' '.join(command)}")
     return "\n".join(lines) + "\n"
 
 

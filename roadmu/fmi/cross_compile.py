@@ -66,8 +66,8 @@ HOST = (LINUX64,)
 
 @dataclass(frozen=True)
 class Compiler:
-    """A C compiler for one platform: the command that starts it and the flags and libraries it needs
-    beyond :data:`COMMON_FLAGS` (``visibility`` is the flag for the model's own symbols, gcc only)."""
+    """A C compiler for one platform: the command that starts it and the flags and libraries every
+    library it builds needs beyond :data:`COMMON_FLAGS`."""
 
     command: tuple[str, ...]
     flags: tuple[str, ...]

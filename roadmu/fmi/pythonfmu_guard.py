@@ -92,10 +92,14 @@ def _guarded_platforms(files: dict[str, bytes], name: str) -> list[cross_compile
     shipped = [p for p in PYTHONFMU_PLATFORMS if f"binaries/{p.fmi2_dir}/{name}{p.suffix}" in files]
     if cross_compile.LINUX64 not in shipped:
         raise RuntimeError(f"pythonfmu built no binaries/linux64/{name}.so")
-    guarded = list(cross_compile.available(shipped))
+    guarded = [p for p in shipped if cross_compile.compiler_for(p) is not None]
     if len(guarded) < len(shipped) and not _warned_unguarded:
         _warned_unguarded.append(True)
-        print("build: the pythonfmu FMUs keep pythonfmu's unguarded win64 DLL", file=sys.stderr)
+        print(
+            "build: no Windows compiler: the pythonfmu FMUs keep pythonfmu's unguarded win64 DLL "
+            f"(pip install {cross_compile.ZIG_PACKAGE} to guard it)",
+            file=sys.stderr,
+        )
     return guarded
 
 
