@@ -1,4 +1,4 @@
-"""VehicleDynamics' tyre formulations (tyre_model 0, 1, 2, 3 and the shape scales) and per-wheel
+"""VehicleDynamics' tyre formulations (tyre_model 0 to 4 and the shape scales) and per-wheel
 rolling-radius errors, against closed forms: the tyre law compiled on its own and called through
 ctypes, and the built FMU."""
 
@@ -7,15 +7,12 @@ from __future__ import annotations
 import ctypes
 import subprocess
 
-import fmpy
 import numpy as np
 import pytest
-from fmpy.fmi2 import FMU2Slave
-from vehicle_runs import GRAVITY, brake_run, stopping_distance, uniform_road
+from vehicle_runs import GRAVITY, brake_run, failed_initialisation_messages, stopping_distance, uniform_road
 
 from roadmu.estimator.calibration import PAPER_CAR
 from roadmu.estimator.inputs import WHEELS
-from roadmu.fmi import fmi_logging
 from roadmu.paths import REPO_ROOT
 
 SOURCE = REPO_ROOT / "vehicle_fmus" / "VehicleDynamics"
@@ -71,7 +68,7 @@ def _ratios(lib, curve):
     return np.array([lib.tyre_force_ratio(ctypes.byref(curve), s) for s in SLIPS])
 
 
-@pytest.mark.parametrize("model", [0, 1, 2, 3])
+@pytest.mark.parametrize("model", [0, 1, 2, 3, 4])
 @pytest.mark.parametrize("mu", [0.05, 0.1, 0.35, 0.65, 0.9, 1.0])
 @pytest.mark.parametrize("stiffness, shape", [(1.0, 1.0), (0.8, 0.92), (1.25, 1.08)])
 def test_every_tyre_model_peaks_at_exactly_mu(tyre_library, model, mu, stiffness, shape):
@@ -140,6 +137,52 @@ def test_the_brush_model_is_its_closed_form(tyre_library, mu):
     assert _curve(tyre_library, 3, mu, 2.0 * load).slope == pytest.approx(k * 2.0**-0.15, rel=1e-12)
 
 
+def _tmsimple(mu, load, stiffness=1.0, shape=1.0):
+    """TMsimple's closed form: slope k, B from the sliding ratio r, A = K B / k (tyre.c's constants)."""
+    a = load / 4000.0
+    k = stiffness * (18.0 - 3.0 * (a - 1.0))  # 18 at Fz_N, 15 at 2 Fz_N
+    r = 1.0 - shape * (1.0 - (0.8 - 0.05 * (a - 1.0)))  # 0.8 at Fz_N, 0.75 at 2 Fz_N
+    b = np.pi - np.arcsin(r)
+    return k, r, b, mu * b / k
+
+
+@pytest.mark.parametrize("mu", [0.1, 0.35, 0.6, 0.9])
+@pytest.mark.parametrize(
+    "load, stiffness, shape", [(4000.0, 1.0, 1.0), (8000.0, 1.0, 1.0), (2500.0, 0.8, 1.3)]
+)
+def test_tmsimple_is_its_closed_form(tyre_library, mu, load, stiffness, shape):
+    k, r, b, a = _tmsimple(mu, load, stiffness, shape)
+    curve = _curve(tyre_library, 4, mu, load, stiffness, shape)
+    assert (curve.peak, curve.slope, curve.shape, curve.curvature) == pytest.approx((mu, k, b, a), rel=1e-12)
+    force = lambda s: tyre_library.tyre_force_ratio(ctypes.byref(curve), s)  # noqa: E731
+    for s in (0.001, 0.02, 0.1, 0.3, 1.0):
+        assert force(s) == pytest.approx(mu * np.sin(b * (1.0 - np.exp(-s / a))), rel=1e-12)
+    # slope at zero slip: k, the same on every road
+    assert force(1e-7) / 1e-7 == pytest.approx(k, rel=1e-5)
+    # the peak: exactly mu at s = -A ln(1 - pi / (2 B)), falling on either side
+    peak = -a * np.log(1.0 - np.pi / (2.0 * b))
+    assert force(peak) == pytest.approx(mu, rel=1e-12)
+    assert force(0.9 * peak) < mu and force(1.1 * peak) < mu
+    # sliding: the force falls towards r * mu
+    assert force(60.0 * a) == pytest.approx(r * mu, rel=1e-9)
+
+
+def test_tmsimple_keeps_its_slip_stiffness_on_every_road_and_softens_under_load(tyre_library):
+    slopes = [_curve(tyre_library, 4, mu, 4000.0).slope for mu in (0.1, 0.35, 0.9)]
+    assert slopes == pytest.approx([18.0] * 3, rel=1e-12)
+    # the peak's slip grows in proportion to mu (A = mu B / k): on ice it lies at 1.5 %, on asphalt at 13.7 %
+    ice, asphalt = (_curve(tyre_library, 4, mu) for mu in (0.1, 0.9))
+    peaks = [-c.curvature * np.log(1.0 - np.pi / (2.0 * c.shape)) for c in (ice, asphalt)]
+    assert peaks == pytest.approx([0.0152, 0.1368], abs=1e-4)
+    # the degressive load rule: per newton softer under more load, linear in Fz / Fz_N (unlike the
+    # power laws of Burckhardt's c2 and the brush's k)
+    loads = np.array([2000.0, 4000.0, 6000.0, 8000.0])
+    per_newton = np.array([_curve(tyre_library, 4, 0.9, load).slope for load in loads])
+    assert per_newton == pytest.approx([19.5, 18.0, 16.5, 15.0], rel=1e-12)
+    # and held beyond 3 Fz_N so the slope stays positive
+    assert _curve(tyre_library, 4, 0.9, 40000.0).slope == pytest.approx(12.0, rel=1e-12)
+
+
 def test_shape_scales_change_the_curve_and_one_leaves_it(tyre_library):
     nominal = _curve(tyre_library, 0, 0.65)
     assert _curve(tyre_library, 0, 0.65, stiffness=1.0, shape=1.0).slope == nominal.slope
@@ -188,7 +231,7 @@ def test_a_radius_error_leaves_the_stop_to_the_road(vehicle_fmu):
     "name, value, logged",
     [
         ("tyre_model", -1, "parameter tyre_model = -1"),
-        ("tyre_model", 4, "parameter tyre_model = 4"),
+        ("tyre_model", 5, "parameter tyre_model = 5"),
         ("tyre_stiffness_scale", 0.0, "parameter tyre_stiffness_scale = "),
         ("radius_error_rr", -1.0, "parameter radius_error_rr = "),
     ],
@@ -196,22 +239,5 @@ def test_a_radius_error_leaves_the_stop_to_the_road(vehicle_fmu):
 def test_an_impossible_tyre_or_radius_parameter_fails_initialisation_naming_it(
     vehicle_fmu, tmp_path, name, value, logged
 ):
-    description = fmpy.read_model_description(str(vehicle_fmu))
-    slave = FMU2Slave(
-        guid=description.guid,
-        unzipDirectory=fmpy.extract(str(vehicle_fmu), str(tmp_path / "u")),
-        modelIdentifier=description.coSimulation.modelIdentifier,
-        instanceName="vehicle",
-    )
-    slave.instantiate(callbacks=fmi_logging.callbacks())
-    variable = next(v for v in description.modelVariables if v.name == name)
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    if variable.type == "Integer":
-        slave.setInteger([variable.valueReference], [value])
-    else:
-        slave.setReal([variable.valueReference], [value])
-    with fmi_logging.capture() as messages, pytest.raises(Exception, match="fmi2ExitInitializationMode"):
-        slave.exitInitializationMode()
-    assert any(logged in m.message for m in messages), messages
-    slave.freeInstance()
+    messages = failed_initialisation_messages(vehicle_fmu, tmp_path, name, value)
+    assert any(logged in m for m in messages), messages

@@ -7,6 +7,10 @@ from pathlib import Path
 
 import fmpy
 import numpy as np
+import pytest
+from fmpy.fmi2 import FMU2Slave
+
+from roadmu.fmi import fmi_logging
 
 GRAVITY = 9.80665
 BRAKE_START = 0.5  # [s] the pressure demand steps up here
@@ -70,3 +74,27 @@ def vehicle_parameters(fmu: Path) -> dict[str, float]:
         if v.causality == "parameter" and v.type == "Real":
             values[v.name] = float(v.start)
     return values
+
+
+def failed_initialisation_messages(fmu: Path, folder: Path, name: str, value: float | int) -> list[str]:
+    """Set parameter ``name`` to ``value`` and return the messages of the fmi2ExitInitializationMode
+    that must fail on it."""
+    description = fmpy.read_model_description(str(fmu))
+    slave = FMU2Slave(
+        guid=description.guid,
+        unzipDirectory=fmpy.extract(str(fmu), str(folder / "unzipped")),
+        modelIdentifier=description.coSimulation.modelIdentifier,
+        instanceName="vehicle",
+    )
+    slave.instantiate(callbacks=fmi_logging.callbacks())
+    variable = next(v for v in description.modelVariables if v.name == name)
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    if variable.type == "Integer":
+        slave.setInteger([variable.valueReference], [int(value)])
+    else:
+        slave.setReal([variable.valueReference], [float(value)])
+    with fmi_logging.capture() as messages, pytest.raises(Exception, match="fmi2ExitInitializationMode"):
+        slave.exitInitializationMode()
+    slave.freeInstance()
+    return [m.message for m in messages]

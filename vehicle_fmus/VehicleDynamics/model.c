@@ -53,6 +53,46 @@ static fmi2Status check_bounds(const Bound *bounds, int n, const FmuLogger *log)
     return status;
 }
 
+/* Parameters of a closed range [lower, upper]. */
+typedef struct {
+    const char *name;
+    double value, lower, upper;
+} Range;
+
+static fmi2Status check_ranges(const Range *ranges, int n, const FmuLogger *log)
+{
+    fmi2Status status = fmi2OK;
+    int i;
+    for (i = 0; i < n; i++) {
+        double v = ranges[i].value;
+        if (!isfinite(v) || v < ranges[i].lower || v > ranges[i].upper) {
+            fmu_log(log, fmi2Error, "logStatusError", "parameter %s = %g is invalid: it must lie in [%g, %g]",
+                    ranges[i].name, v, ranges[i].lower, ranges[i].upper);
+            status = fmi2Error;
+        }
+    }
+    return status;
+}
+
+/* The ABS logic and its parameters, the sensor behaviour. */
+static fmi2Status check_abs_and_sensors(const ModelVariables *v, const FmuLogger *log)
+{
+    const Range ranges[] = {
+        {"abs_slip_target", v->abs_slip_target, 0.01, 0.3},
+        {"abs_dump_floor", v->abs_dump_floor, 0.0, 0.9},
+        {"abs_reapply_time", v->abs_reapply_time, 0.02, 2.0},
+        {"omega_resolution", v->omega_resolution, 0.0, 10.0},
+        {"sensor_period", v->sensor_period, 0.0, 1.0},
+    };
+    fmi2Status status = check_ranges(ranges, (int)(sizeof ranges / sizeof ranges[0]), log);
+    if (v->abs_logic < 0 || v->abs_logic >= ABS_LOGIC_COUNT) {
+        fmu_log(log, fmi2Error, "logStatusError", "parameter abs_logic = %d is invalid: it must be 0, 1 or 2",
+                v->abs_logic);
+        status = fmi2Error;
+    }
+    return status;
+}
+
 static fmi2Status check_parameters(const ModelVariables *v, const FmuLogger *log)
 {
     const Bound bounds[] = {
@@ -96,8 +136,9 @@ static fmi2Status check_parameters(const ModelVariables *v, const FmuLogger *log
         {"radius_error_rr", v->radius_error_rr, -1.0, 0},
     };
     fmi2Status status = check_bounds(bounds, (int)(sizeof bounds / sizeof bounds[0]), log);
+    if (check_abs_and_sensors(v, log) != fmi2OK) status = fmi2Error;
     if (v->tyre_model < 0 || v->tyre_model >= TYRE_MODEL_COUNT) {
-        fmu_log(log, fmi2Error, "logStatusError", "parameter tyre_model = %d is invalid: it must be 0, 1, 2 or 3",
+        fmu_log(log, fmi2Error, "logStatusError", "parameter tyre_model = %d is invalid: it must be 0, 1, 2, 3 or 4",
                 v->tyre_model);
         status = fmi2Error;
     }
@@ -201,9 +242,9 @@ static void tyre_step(const ModelVariables *v, VehicleState *s, int i, double lo
     const TyreParams tyre = {v->tyre_model, v->tyre_stiffness_scale, v->tyre_shape_scale};
     double kappa = (s->omega[i] * w->radius - w->vx) / w->v_den;
     /* the curve of models 0 and 1 depends on the road mu alone: made again only when that changes;
-     * Burckhardt's and the brush's depend on the load too: made at every step */
-    if (v->tyre_model == TYRE_BURCKHARDT || v->tyre_model == TYRE_BRUSH || !s->curve_ready[i] ||
-        s->curve_mu[i] != s->mu[i]) {
+     * Burckhardt's, the brush's and TMsimple's depend on the load too: made at every step */
+    if (v->tyre_model == TYRE_BURCKHARDT || v->tyre_model == TYRE_BRUSH || v->tyre_model == TYRE_TMSIMPLE ||
+        !s->curve_ready[i] || s->curve_mu[i] != s->mu[i]) {
         s->curve[i] = tyre_curve(&tyre, s->mu[i], load);
         s->curve_mu[i] = s->mu[i];
         s->curve_ready[i] = 1;
@@ -216,8 +257,10 @@ static void tyre_step(const ModelVariables *v, VehicleState *s, int i, double lo
 /* Brakes: wheel i's pressure and ABS phase over dt [s]. */
 static void brake_wheel(const ModelVariables *v, VehicleState *s, int i, const WheelStep *w, double dt)
 {
-    const BrakeConfig config = {v->brake_lag,     v->brake_build_rate, v->brake_dump_rate, v->abs_enabled,
-                                v->abs_slip_dump, v->abs_wheel_decel,  v->abs_reapply_rate};
+    const BrakeConfig config = {v->brake_lag,        v->brake_build_rate, v->brake_dump_rate,
+                                v->abs_enabled,      v->abs_slip_dump,    v->abs_wheel_decel,
+                                v->abs_reapply_rate, v->abs_logic,        v->abs_slip_target,
+                                v->abs_dump_floor,   v->abs_reapply_time};
     WheelSignals signals;
     signals.slip = s->slip[i];
     signals.wheel_accel = s->wheel_accel[i];
@@ -334,22 +377,37 @@ static void noise_sigmas(const ModelVariables *v, double sigma[NOISE_CHANNELS])
     }
 }
 
-static void write_outputs(ModelData *model)
+/* The measured signals in noise.h's channel order (vx, then omega and p of each wheel): noise, the
+ * pressure offset, the clip at zero and the wheel-speed quantisation. */
+static void measure(const ModelData *model, double value[SENSOR_CHANNELS])
+{
+    const ModelVariables *v = &model->var;
+    const VehicleState *s = &model->state;
+    const double *z = model->noise.z;
+    int i;
+    value[0] = measured(s->vx, v->noise_vx, z[0]);
+    for (i = 0; i < N_WHEELS; i++) {
+        value[1 + 2 * i] = sensor_quantise(measured(s->omega[i], v->noise_omega, z[1 + 2 * i]), v->omega_resolution);
+        value[2 + 2 * i] = measured(s->brake[i].pressure + v->pressure_offset, v->noise_p, z[2 + 2 * i]);
+    }
+}
+
+/* Outputs: the measured signals `value` (as sensor_hold_at gives them) and the state's true values. */
+static void write_outputs(ModelData *model, const double value[SENSOR_CHANNELS])
 {
     ModelVariables *v = &model->var;
     const VehicleState *s = &model->state;
-    const double *z = model->noise.z;
     double *omega_out[N_WHEELS] = {&v->omega_fl, &v->omega_fr, &v->omega_rl, &v->omega_rr};
     double *p_out[N_WHEELS] = {&v->p_fl, &v->p_fr, &v->p_rl, &v->p_rr};
     double *mu_out[N_WHEELS] = {&v->mu_fl, &v->mu_fr, &v->mu_rl, &v->mu_rr};
     double *slip_out[N_WHEELS] = {&v->slip_fl, &v->slip_fr, &v->slip_rl, &v->slip_rr};
     int i, abs_active = 0;
 
-    v->vx = measured(s->vx, v->noise_vx, z[0]);
+    v->vx = value[0];
     v->vx_true = s->vx;
     for (i = 0; i < N_WHEELS; i++) {
-        *omega_out[i] = measured(s->omega[i], v->noise_omega, z[1 + 2 * i]);
-        *p_out[i] = measured(s->brake[i].pressure + v->pressure_offset, v->noise_p, z[2 + 2 * i]);
+        *omega_out[i] = value[1 + 2 * i];
+        *p_out[i] = value[2 + 2 * i];
         *mu_out[i] = s->mu[i];
         *slip_out[i] = s->slip[i];
         if (s->brake[i].phase != ABS_OFF) abs_active = 1;
@@ -375,7 +433,7 @@ fmi2Status model_initialize(ModelData *model, const FmuLogger *log)
 {
     ModelVariables *v = &model->var;
     VehicleState *s = &model->state;
-    double sigma[NOISE_CHANNELS];
+    double sigma[NOISE_CHANNELS], value[SENSOR_CHANNELS];
     int i;
     if (check_parameters(v, log) != fmi2OK) return fmi2Error;
     memset(s, 0, sizeof *s);
@@ -384,7 +442,9 @@ fmi2Status model_initialize(ModelData *model, const FmuLogger *log)
     update_road(v, s);
     noise_sigmas(v, sigma);
     sensor_noise_start(&model->noise, v->noise_seed, sigma);
-    write_outputs(model);
+    measure(model, value);
+    sensor_hold_start(&model->hold, value);
+    write_outputs(model, value);
     return fmi2OK;
 }
 
@@ -396,7 +456,7 @@ fmi2Status model_do_step(ModelData *model, double time, double step, const FmuLo
      * trajectories drift apart; with it, every importer computes the same trajectory. */
     double quantised = step >= 1e-9 ? floor(step * 1e9 + 0.5) * 1e-9 : step;
     int n = (int)ceil(quantised / SUBSTEP * (1.0 - 1e-12));
-    double dt, sigma[NOISE_CHANNELS];
+    double dt, sigma[NOISE_CHANNELS], value[SENSOR_CHANNELS];
     int k;
     if (n < 1) n = 1;
     dt = quantised / n;
@@ -407,6 +467,8 @@ fmi2Status model_do_step(ModelData *model, double time, double step, const FmuLo
     }
     noise_sigmas(&model->var, sigma);
     sensor_noise_at(&model->noise, time, time + step, sigma);
-    write_outputs(model);
+    measure(model, value);
+    sensor_hold_at(&model->hold, time, time + step, model->var.sensor_period, value);
+    write_outputs(model, value);
     return fmi2OK;
 }

@@ -4,6 +4,7 @@
 
 #include "brakes.h"
 #include "noise.h"
+#include "sensors.h"
 #include "tyre.h"
 #include "variables.h"
 
@@ -21,7 +22,7 @@ typedef struct {
     double slip[N_WHEELS];         /* [1] longitudinal slip, positive when braking */
     double mu[N_WHEELS];           /* [1] road peak friction under each wheel */
     BrakeState brake[N_WHEELS];
-    TyreCurve curve[N_WHEELS];     /* each wheel's tyre curve, kept while its road mu stays (not model 2) */
+    TyreCurve curve[N_WHEELS];     /* each wheel's tyre curve, kept while its road mu stays (models 0, 1) */
     double curve_mu[N_WHEELS];     /* [1] the road mu that curve[] was made for */
     int curve_ready[N_WHEELS];
 } VehicleState;
@@ -30,6 +31,7 @@ typedef struct {
     ModelVariables var;
     VehicleState state;
     SensorNoise noise;
+    SensorHold hold;
 } ModelData;
 
 #endif

@@ -1,4 +1,4 @@
-/* Tyre force laws. Four formulations, chosen per vehicle by the parameter tyre_model; in each the
+/* Tyre force laws. Five formulations, chosen per vehicle by the parameter tyre_model; in each the
  * resultant force never exceeds mu*Fz and reaches it at the curve's peak.
  *
  * 0: Magic Formula (Pacejka) F = D Fz sin(C atan(B s - E (B s - atan(B s)))) shaped by the road.
@@ -34,11 +34,24 @@
  *    beyond it the sliding friction falls linearly to (1 - BRUSH_FALL) mu at s = 1 (rubber slides with
  *    less friction than it grips). The slip stiffness k = BRUSH_STIFFNESS (Fz / 4000 N)^-0.15 is the
  *    carcass', the same on every road as in model 1, but the approach to the peak is a cubic that ends in
- *    a corner, and the load dependence is its own. A training law (with models 0 and 1); model 2 is kept
- *    for the foreign-vehicle suite.
+ *    a corner, and the load dependence is its own. A training law (with models 0 and 1); models 2 and 4
+ *    are kept for the foreign-vehicle suite.
+ * 4: TMsimple (Hirschberg, Rill and Weinfurter, "User-appropriate tyre-modelling for vehicle dynamics
+ *    in standard and limit situations", Vehicle System Dynamics 38(2), 2002; TMeasy's longitudinal
+ *    characteristic): F/Fz = K sin(B (1 - exp(-s / A))) with K = mu (the peak), B = pi - asin(r)
+ *    from the ratio r of the sliding friction (s -> infinity) to the peak, and A = K B / k, so that
+ *    the initial slope is k. The peak lies at s = -A ln(1 - pi / (2 B)), in proportion to mu. The
+ *    slope k and the sliding ratio r are the tyre's, the same on every road (only the peak and the
+ *    slip of the peak tell roads apart, as in models 1 and 3); each follows TMsimple's degressive load
+ *    rule: a characteristic value Y(Fz) = a (2 Y1 - Y2 / 2 - a (Y1 - Y2 / 2)), a = Fz / Fz_N, from
+ *    its values at the nominal load and at twice it, which per newton of load is linear in a:
+ *    k = 18 - 3 (a - 1) and r = 0.8 - 0.05 (a - 1) (Fz_N = 4000 N). A rounded peak (unlike the
+ *    brush's corner), a slow fall towards r mu beyond it and a linear load law: foreign-only, never
+ *    in training.
  *
  * stiffness_scale and shape_scale vary a vehicle's tyre around these curves: they multiply B and C
- * (models 0, 1), c2 and c3 (model 2) or k and the fall (model 3); 1 leaves the curve as above.
+ * (models 0, 1), c2 and c3 (model 2) or k and the fall (models 3 and 4: BRUSH_FALL, 1 - r); 1 leaves
+ * the curve as above.
  *
  * Combined slip: the longitudinal slip kappa and the scaled lateral slip q*tan(alpha) form one
  * slip vector of length s; the force magnitude is the curve of s and points against the slip
@@ -87,6 +100,16 @@ static const BurckhardtAnchor BURCKHARDT[] = {
 #define BRUSH_LOAD_MIN 400.0       /* [N] the load factor is held below this */
 #define BRUSH_FALL 0.15            /* share of the peak lost from full sliding to a locked wheel */
 #define BRUSH_SLIDING_MIN 1e-3     /* [1] smallest slip of full sliding (a road of mu ~ 0) */
+
+#define TMSIMPLE_LOAD_REF 4000.0   /* [N] Fz_N, the nominal load of TMsimple's load rule */
+#define TMSIMPLE_STIFFNESS 18.0    /* [1] k = dF0 / Fz at Fz_N ... */
+#define TMSIMPLE_STIFFNESS_2 15.0  /* [1] ... and at 2 Fz_N (dF0 72 kN and 120 kN: degressive) */
+#define TMSIMPLE_SLIDING 0.8       /* [1] r = sliding friction / peak at Fz_N ... */
+#define TMSIMPLE_SLIDING_2 0.75    /* [1] ... and at 2 Fz_N */
+#define TMSIMPLE_LOAD_MIN 0.1      /* a = Fz / Fz_N is held in [0.1, 3]: an unloaded wheel, and k, r > 0 */
+#define TMSIMPLE_LOAD_MAX 3.0
+#define TMSIMPLE_SLIDING_MAX 0.99  /* r below 1: the curve has a peak (B > pi / 2) */
+#define TMSIMPLE_SLIDING_MIN 0.05
 
 TyreCurve tyre_curve_for_mu(double mu)
 {
@@ -169,9 +192,34 @@ static double brush_force_ratio(const TyreCurve *curve, double slip)
     return curve->peak * (1.0 - curve->shape * ((slip < 1.0 ? slip : 1.0) - sliding) / (1.0 - sliding));
 }
 
+static TyreCurve tmsimple_curve(const TyreParams *tyre, double mu, double normal_load)
+{
+    TyreCurve curve;
+    double a = normal_load / TMSIMPLE_LOAD_REF, sliding;
+    if (!(a > TMSIMPLE_LOAD_MIN)) a = TMSIMPLE_LOAD_MIN;
+    if (a > TMSIMPLE_LOAD_MAX) a = TMSIMPLE_LOAD_MAX;
+    curve.model = TYRE_TMSIMPLE;
+    curve.peak = mu > 0.0 ? mu : 0.0;
+    curve.stiffness = tyre->stiffness_scale * (TMSIMPLE_STIFFNESS - (a - 1.0) * (TMSIMPLE_STIFFNESS - TMSIMPLE_STIFFNESS_2));
+    sliding = 1.0 - tyre->shape_scale * (1.0 - (TMSIMPLE_SLIDING - (a - 1.0) * (TMSIMPLE_SLIDING - TMSIMPLE_SLIDING_2)));
+    if (sliding > TMSIMPLE_SLIDING_MAX) sliding = TMSIMPLE_SLIDING_MAX;
+    if (sliding < TMSIMPLE_SLIDING_MIN) sliding = TMSIMPLE_SLIDING_MIN;
+    curve.shape = 3.14159265358979323846 - asin(sliding);
+    curve.curvature = curve.peak * curve.shape / curve.stiffness;
+    curve.slope = curve.stiffness;
+    return curve;
+}
+
+static double tmsimple_force_ratio(const TyreCurve *curve, double slip)
+{
+    if (!(curve->curvature > 0.0)) return 0.0; /* a road of mu 0 */
+    return curve->peak * sin(curve->shape * (1.0 - exp(-slip / curve->curvature)));
+}
+
 TyreCurve tyre_curve(const TyreParams *tyre, double mu, double normal_load)
 {
     TyreCurve curve;
+    if (tyre->model == TYRE_TMSIMPLE) return tmsimple_curve(tyre, mu, normal_load);
     if (tyre->model == TYRE_BURCKHARDT) return burckhardt_curve(tyre, mu, normal_load);
     if (tyre->model == TYRE_BRUSH) return brush_curve(tyre, mu, normal_load);
     if (tyre->model == TYRE_MF_PEAK_SCALED) {
@@ -193,6 +241,7 @@ double tyre_force_ratio(const TyreCurve *curve, double slip)
 {
     double bs;
     if (curve->model == TYRE_BRUSH) return brush_force_ratio(curve, slip);
+    if (curve->model == TYRE_TMSIMPLE) return tmsimple_force_ratio(curve, slip);
     if (curve->model == TYRE_BURCKHARDT) {
         double s = slip < 1.0 ? slip : 1.0;
         return curve->peak * curve->curvature * (1.0 - exp(-curve->stiffness * s) - curve->shape * s);
