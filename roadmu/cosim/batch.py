@@ -195,12 +195,17 @@ def _follow(workers: list[subprocess.Popen], durations: dict[str, float], progre
     errors: list[str] = []
 
     def follow(worker: subprocess.Popen) -> None:
+        # the error output is read as it comes: the estimators' warnings of a long run list can fill
+        # the pipe (64 kB), and a worker blocked on it would never finish its stdout
+        stderr: list[str] = []
+        drain = threading.Thread(target=lambda: stderr.append(worker.stderr.read()))
+        drain.start()
         for line in worker.stdout:
             with lock:
                 bar.update(durations.get(line.strip(), 0.0))
-        stderr = worker.stderr.read()
+        drain.join()
         if worker.wait() != 0:
-            errors.append(stderr.strip()[-6000:] or f"worker exited with {worker.returncode}")
+            errors.append("".join(stderr).strip()[-6000:] or f"worker exited with {worker.returncode}")
 
     threads = [threading.Thread(target=follow, args=(w,)) for w in workers]
     for thread in threads:
