@@ -11,9 +11,17 @@ import pytest
 from conftest import run_evaluate
 
 from roadmu.estimator.inputs import WHEELS
+from roadmu.evaluation.metrics import band_limits, in_band
 from roadmu.evaluation.transfer import FAMILIES, baseline_score, deceleration_over_g
 from roadmu.scenarios.calibration import CALIBRATION_NAMES
-from roadmu.scenarios.foreign import FOREIGN_PATH, GRAVITY, estimator_calibration, foreign_suite
+from roadmu.scenarios.foreign import (
+    FOREIGN_ONLY,
+    FOREIGN_PATH,
+    GRAVITY,
+    estimator_calibration,
+    foreign_mechanisms,
+    foreign_suite,
+)
 from roadmu.training.fleet import load_fleet
 from roadmu.training.grid import load_grid
 
@@ -29,17 +37,71 @@ def test_dev_and_test_share_no_vehicle_and_each_drives_every_family():
     assert "dev" in FOREIGN_PATH.read_text() and "test" in FOREIGN_PATH.read_text()
 
 
-def test_its_tyre_law_and_vehicles_never_appear_in_training():
+def test_every_vehicle_brakes_with_abs_on_ice_and_wet_and_normally_on_wet_and_across_a_damp_snow_jump():
     suite = foreign_suite()
-    assert 2 in set(suite.tyre_model.values())
-    assert 2 not in {v.parameters["tyre_model"] for v in load_fleet().members}
+    for vehicle in set(suite.vehicle.values()):
+        runs = {
+            n.removeprefix(f"{vehicle}_"): s
+            for n, s in suite.scenarios.items()
+            if suite.vehicle[n] == vehicle
+        }
+        p = runs["abs_ice_30"].parameters
+        assert runs["abs_ice_30"].kind == "abs" and p["mu_left"] == p["mu_right"] == 0.1
+        assert runs["abs_wet_70"].kind == "abs" and runs["abs_wet_70"].parameters["mu_left"] == 0.6
+        assert runs["wet_60"].kind == "normal" and runs["wet_60"].parameters["mu_right"] == 0.6
+        jump = runs["jump_damp_snow_70"].parameters
+        assert runs["jump_damp_snow_70"].kind == "jump"
+        assert (jump["mu_left"], jump["mu_left_after"]) == (0.75, 0.35)
+
+
+def test_the_wet_and_damp_roads_are_scored_in_bands_about_their_own_mu():
+    surfaces = {s.parameters["mu_left"] for s in foreign_suite().scenarios.values()}
+    assert {0.6, 0.75} <= surfaces  # wet and damp, between the paper's snow and asphalt classes
+    lower, upper = band_limits(np.array([0.6, 0.75]))
+    np.testing.assert_allclose(lower, [0.5, 0.65])
+    np.testing.assert_allclose(upper, [0.7, 0.85])
+    # a wet road read as asphalt (0.9, set 7's class value) is an outlier, read as itself it is not
+    assert not in_band(np.array([0.9, 0.9]), np.array([0.6, 0.75])).any()
+    assert in_band(np.array([0.6, 0.75]), np.array([0.6, 0.75])).all()
+
+
+def test_its_tyre_laws_and_vehicles_never_appear_in_training():
+    suite = foreign_suite()
+    assert {2, 4} <= set(suite.tyre_model.values())
+    assert not {2, 4} & {v.parameters["tyre_model"] for v in load_fleet().members}
     grid = load_grid()
-    assert all(s.parameters.get("tyre_model", 0) != 2 for s in grid.scenarios.values())
+    assert all(s.parameters.get("tyre_model", 0) not in (2, 4) for s in grid.scenarios.values())
     assert not set(suite.vehicle.values()) & {v.name for v in grid.vehicles.values()}
     masses = [s.parameters["vehicle_mass"] for s in suite.scenarios.values()]
     assert min(masses) < 900  # below the fleet's range
     errors = [abs(s.parameters[f"radius_error_{w}"]) for s in suite.scenarios.values() for w in WHEELS]
     assert 0.007 < min(errors) and max(errors) < 0.013  # about 1 % per wheel
+
+
+def test_no_foreign_only_mechanism_reaches_the_training_and_both_parts_hold_them_all():
+    every = {f"{name} {value}" for name, values in FOREIGN_ONLY.items() for value in values or ()}
+    every |= {name for name, values in FOREIGN_ONLY.items() if values is None}
+    assert every == {
+        "tyre_model 2",
+        "tyre_model 4",
+        "abs_logic 1",
+        "abs_logic 2",
+        "omega_resolution",
+        "sensor_period",
+    }
+    # the training: every fleet vehicle and every grid run (which sets per-run parameters on top)
+    for vehicle in load_fleet().members:
+        assert foreign_mechanisms(vehicle.parameters) == [], vehicle.name
+    for name, scenario in load_grid().scenarios.items():
+        assert foreign_mechanisms(scenario.parameters) == [], name
+    # the suite: each part has every mechanism, on vehicles of its own
+    suite = foreign_suite()
+    for part in ("dev", "test"):
+        used = {m for s in suite.select(part).scenarios.values() for m in foreign_mechanisms(s.parameters)}
+        assert used == every, part
+    # ... and the check sees a mechanism wherever it is set
+    assert foreign_mechanisms({"abs_logic": 1, "sensor_period": 0.01}) == ["abs_logic 1", "sensor_period"]
+    assert foreign_mechanisms({"tyre_model": 3, "abs_logic": 0, "omega_resolution": 0.0}) == []
 
 
 def test_the_demand_is_each_vehicles_pressure_for_the_runs_deceleration():
@@ -79,7 +141,7 @@ def test_the_decel_baseline_reads_a_constant_deceleration_over_g():
 
 def test_evaluate_scores_foreign_runs_with_evaluates_code(fmu_dir, tmp_path):
     out = tmp_path / "foreign"
-    runs = "saloon_1100_split_asphalt_ice_50"
+    runs = "saloon_1100_split_asphalt_ice_50,compact_1250_abs_wet_70"
     result = run_evaluate(
         fmu_dir, out, "--suite", "foreign", "--part", "dev", "--input-set", "6", "--scenarios", runs
     )
@@ -87,22 +149,24 @@ def test_evaluate_scores_foreign_runs_with_evaluates_code(fmu_dir, tmp_path):
     assert "vehicles not seen in training (dev)" in result.stdout
     report = (out / "foreign.md").read_text()
     assert "vehicles not seen in training" in report and "saloon_1100" in report and "Burckhardt" in report
+    assert "compact_1250" in report and "slip-target ABS" in report
     assert "### Targets" in report and "| 6-input | abs, jump, split: every run <= 10 % |" in report
     assert "targets met, 6-input:" in result.stdout
     assert "![outliers per run](figures/foreign_outliers.png)" in report
     assert (out / "figures" / "foreign_outliers.png").read_bytes()[:4] == b"\x89PNG"
     with (out / "foreign_runs.csv").open() as stream:
         rows = list(csv.DictReader(stream))
-    assert [row["run"] for row in rows] == [runs]
+    assert [row["run"] for row in rows] == runs.split(",")
+    assert [row["tyre"] for row in rows] == ["Burckhardt", "TMsimple"]
     assert {"6-input: outliers % (MAE)", "model-based: outliers % (MAE)", "decel/g: outliers % (MAE)"} <= set(
         rows[0]
     )
     with (out / "foreign_families.csv").open() as stream:
         families = list(csv.DictReader(stream))
     assert {(row["family"], row["estimator"]) for row in families} == {
-        ("split", "6-input"),
-        ("split", "model-based"),  # the reference estimator, scored by the same code
-        ("split", "decel/g"),
+        (family, estimator)
+        for family in ("abs", "split")
+        for estimator in ("6-input", "model-based", "decel/g")  # the reference estimator and the baseline
     }
 
 

@@ -30,6 +30,7 @@ TYRE_LAWS = {
     1: "Magic Formula, peak-scaled",
     2: "Burckhardt",
     3: "brush",
+    4: "TMsimple",
 }
 
 

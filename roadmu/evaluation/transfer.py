@@ -34,7 +34,7 @@ TARGET_NORMAL_EACH = 0.10  # outlier share, every normal run
 TARGET_NORMAL_MEAN = 0.05  # outlier share, mean over the normal runs
 TARGET_EXTREME_EACH = 0.10  # outlier share, every abs / jump / split run
 TARGET_MAE = 0.06  # mean MAE over the runs
-TYRE_LABELS = {0: "MF, mu-shaped", 1: "MF, peak-scaled", 2: "Burckhardt", 3: "brush"}
+TYRE_LABELS = {0: "MF, mu-shaped", 1: "MF, peak-scaled", 2: "Burckhardt", 3: "brush", 4: "TMsimple"}
 
 
 def deceleration_over_g(time: np.ndarray, vx: np.ndarray) -> np.ndarray:

@@ -17,7 +17,9 @@ def markdown_section(result: TransferResult, part: str | None) -> str:
         "## Vehicles not seen in training (foreign-vehicle suite)",
         "",
         f"`training/foreign.toml`, {which}: {len(result.evaluation.scenarios)} runs of "
-        f"{', '.join(vehicles)}. Vehicles and the Burckhardt tyre law never appear in the training fleet; "
+        f"{', '.join(vehicles)}. Vehicles, the Burckhardt and TMsimple tyre laws, the slip-target and "
+        "slow-cycling ABS logics, wheel-speed quantisation and signals held at a bus period never appear in "
+        "the training fleet (each vehicle's description says which it has); "
         "about 1 % rolling-radius error per wheel and a mass-estimate error are not told to the estimator, "
         "which is told each vehicle's data-sheet calibration where it has the parameters. Scored by the "
         "same code as the catalogue's tables (roadmu.evaluation.scoring). The dev part is for design decisions; the test part gives the "

@@ -30,6 +30,28 @@ from roadmu.scenarios.catalogue import (
 FOREIGN_PATH = TRAINING_DIR / "foreign.toml"
 PARTS = ("dev", "test")
 STEP_RISE = 0.15  # s, a pedal step reaches its level this fast
+# VehicleDynamics' mechanisms that only this suite uses, never the training (fleet.toml, grid.toml):
+# parameter -> its foreign-only values (tyre laws, ABS logics), or None: any value but the default 0
+# (the sensor behaviour). tests/test_foreign_suite.py keeps them out of training and in both parts.
+FOREIGN_ONLY: dict[str, tuple[int, ...] | None] = {
+    "tyre_model": (2, 4),  # Burckhardt, TMsimple
+    "abs_logic": (1, 2),  # slip target, slow cycle
+    "omega_resolution": None,  # wheel-speed quantisation
+    "sensor_period": None,  # sample and hold at a bus period
+}
+
+
+def foreign_mechanisms(parameters: Mapping[str, object]) -> list[str]:
+    """The foreign-only mechanisms (FOREIGN_ONLY) a set of VehicleDynamics parameters uses, named
+    ``tyre_model 4``, ``abs_logic 1``, ``sensor_period``; empty for a car the training may see."""
+    used = []
+    for name, values in FOREIGN_ONLY.items():
+        value = parameters.get(name, vehicle_default(name))
+        if values is None and float(value) != 0.0:
+            used.append(name)
+        elif values is not None and int(value) in values:
+            used.append(f"{name} {int(value)}")
+    return used
 
 
 @dataclass(frozen=True)
