@@ -1,4 +1,4 @@
-"""roadmu.batch's worker following: progress lines on stdout, error output read as it comes (a worker
+"""roadmu.cosim.batch's worker following: progress lines on stdout, error output read as it comes (a worker
 whose warnings fill the pipe still finishes), a failing worker's error output returned."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import subprocess
 import sys
 import threading
 
-from roadmu.batch import _follow
+from roadmu.cosim.batch import _follow
 
 # A worker that writes 300 kB of warnings to stderr, more than a pipe holds, before its progress line.
 NOISY = "import sys\nfor i in range(3000): print('warning: ' + 'x' * 90, file=sys.stderr)\nprint('run_a')"
