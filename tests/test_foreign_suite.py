@@ -65,11 +65,20 @@ def test_the_wet_and_damp_roads_are_scored_in_bands_about_their_own_mu():
     assert in_band(np.array([0.6, 0.75]), np.array([0.6, 0.75])).all()
 
 
-def test_its_tyre_laws_and_vehicles_never_appear_in_training():
+@pytest.fixture(scope="module")
+def fleet():
+    return load_fleet()
+
+
+@pytest.fixture(scope="module")
+def grid():
+    return load_grid()
+
+
+def test_its_tyre_laws_and_vehicles_never_appear_in_training(fleet, grid):
     suite = foreign_suite()
     assert {2, 4} <= set(suite.tyre_model.values())
-    assert not {2, 4} & {v.parameters["tyre_model"] for v in load_fleet().members}
-    grid = load_grid()
+    assert not {2, 4} & {v.parameters["tyre_model"] for v in fleet.members}
     assert all(s.parameters.get("tyre_model", 0) not in (2, 4) for s in grid.scenarios.values())
     assert not set(suite.vehicle.values()) & {v.name for v in grid.vehicles.values()}
     masses = [s.parameters["vehicle_mass"] for s in suite.scenarios.values()]
@@ -78,7 +87,7 @@ def test_its_tyre_laws_and_vehicles_never_appear_in_training():
     assert 0.007 < min(errors) and max(errors) < 0.013  # about 1 % per wheel
 
 
-def test_no_foreign_only_mechanism_reaches_the_training_and_both_parts_hold_them_all():
+def test_no_foreign_only_mechanism_reaches_the_training_and_both_parts_hold_them_all(fleet, grid):
     every = {f"{name} {value}" for name, values in FOREIGN_ONLY.items() for value in values or ()}
     every |= {name for name, values in FOREIGN_ONLY.items() if values is None}
     assert every == {
@@ -90,9 +99,9 @@ def test_no_foreign_only_mechanism_reaches_the_training_and_both_parts_hold_them
         "sensor_period",
     }
     # the training: every fleet vehicle and every grid run (which sets per-run parameters on top)
-    for vehicle in load_fleet().members:
+    for vehicle in fleet.members:
         assert foreign_mechanisms(vehicle.parameters) == [], vehicle.name
-    for name, scenario in load_grid().scenarios.items():
+    for name, scenario in grid.scenarios.items():
         assert foreign_mechanisms(scenario.parameters) == [], name
     # the suite: each part has every mechanism, on vehicles of its own
     suite = foreign_suite()
